@@ -1,0 +1,96 @@
+//! Forward kinematics: `(q) => (world_from_body, axis_world, world_from_tip)`.
+
+use nalgebra::{
+    DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+use robot_model::{LinkId, RobotModel};
+
+use crate::KinematicsData;
+
+/// Rotation by `angle` about the unit `axis` (Rodrigues).
+#[inline]
+pub(crate) fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    Matrix3::new(
+        c + t * x * x,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        c + t * y * y,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        c + t * z * z,
+    )
+}
+
+/// `(q) => (body_rot, body_pos, axis_world, world_from_tip)`.
+///
+/// Updates the position stage of `kin` for joint positions `q` (dim `model.dof()`). Entries of
+/// `q` beyond the model's dof are ignored; missing entries are taken as 0. Never allocates.
+pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVector<f64>) {
+    let n = model.dof().min(kin.dof());
+    let c = &kin.c;
+    let mut rot = Matrix3::identity();
+    let mut pos = Vector3::zeros();
+    for i in 0..n {
+        let qi = q.get(i).copied().unwrap_or(0.0);
+        kin.q[i] = qi;
+        let joint_pos = pos + rot * c.tree_pos[i];
+        let joint_rot = rot * c.tree_rot[i];
+        let axis = joint_rot * c.axis[i];
+        if c.rotational[i] {
+            rot = joint_rot * axis_angle(&c.axis[i], qi);
+            pos = joint_pos;
+        } else {
+            rot = joint_rot;
+            pos = joint_pos + axis * qi;
+        }
+        kin.body_rot[i] = rot;
+        kin.body_pos[i] = pos;
+        kin.axis_world[i] = axis;
+    }
+    let (r, p) = match c.tip_body {
+        Some(b) => (kin.body_rot[b], kin.body_pos[b]),
+        None => (Matrix3::identity(), Vector3::zeros()),
+    };
+    let tip_rot = r * c.body_from_tip_rot;
+    kin.tip_pos = p + r * c.body_from_tip_pos;
+    kin.world_from_tip = Isometry3::from_parts(
+        Translation3::from(kin.tip_pos),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tip_rot)),
+    );
+}
+
+/// `(body_rot, body_pos) => world_from_link` for any link on the chain. Prerequisite:
+/// [`forward_kinematics`].
+pub fn world_from_link(model: &RobotModel, kin: &KinematicsData, link: LinkId) -> Isometry3<f64> {
+    let l = model.link(link);
+    match l.body {
+        None => l.body_from_link,
+        Some(b) => world_from_body(kin, b.index()) * l.body_from_link,
+    }
+}
+
+/// Pose of body `i` (the child link of joint `i`) in the world frame.
+pub fn world_from_body(kin: &KinematicsData, i: usize) -> Isometry3<f64> {
+    match (kin.body_rot.get(i), kin.body_pos.get(i)) {
+        (Some(r), Some(p)) => Isometry3::from_parts(
+            Translation3::from(*p),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r)),
+        ),
+        _ => Isometry3::identity(),
+    }
+}
+
+/// World position of a point given in the frame of `link`. Prerequisite: [`forward_kinematics`].
+pub fn point_in_world(
+    model: &RobotModel,
+    kin: &KinematicsData,
+    link: LinkId,
+    point_in_link: &Vector3<f64>,
+) -> Vector3<f64> {
+    (world_from_link(model, kin, link) * Point3::from(*point_in_link)).coords
+}

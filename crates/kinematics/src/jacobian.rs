@@ -1,0 +1,73 @@
+//! Geometric Jacobians: `(body_pos, axis_world, tip) => J` (6×n, rows `(v; ω)`, linear first).
+
+use nalgebra::{Matrix6xX, Vector3};
+use robot_model::{LinkId, RobotModel};
+
+use crate::KinematicsData;
+
+/// `(body_pos, axis_world, world_from_tip) => jacobian`.
+///
+/// Geometric Jacobian of the tip-link origin, expressed in the world (root) frame, linear rows
+/// first: column i is `(z_i × (p_tip − o_i); z_i)` for rotational joints and `(z_i; 0)` for
+/// prismatic ones. Prerequisite: [`crate::forward_kinematics`]. Stored in `kin.jacobian`.
+pub fn tip_jacobian(model: &RobotModel, kin: &mut KinematicsData) {
+    let p = kin.tip_pos;
+    let last = kin.c.tip_body;
+    fill_point_jacobian(model, kin, last, &p);
+}
+
+fn fill_point_jacobian(
+    model: &RobotModel,
+    kin: &mut KinematicsData,
+    body: Option<usize>,
+    p: &Vector3<f64>,
+) {
+    let n = model.dof().min(kin.dof());
+    for i in 0..n {
+        let moves = body.is_some_and(|b| i <= b);
+        let z = kin.axis_world[i];
+        let (lin, ang) = if !moves {
+            (Vector3::zeros(), Vector3::zeros())
+        } else if kin.c.rotational[i] {
+            (z.cross(&(p - kin.body_pos[i])), z)
+        } else {
+            (z, Vector3::zeros())
+        };
+        let mut col = kin.jacobian.column_mut(i);
+        col[0] = lin.x;
+        col[1] = lin.y;
+        col[2] = lin.z;
+        col[3] = ang.x;
+        col[4] = ang.y;
+        col[5] = ang.z;
+    }
+}
+
+/// `(body_pos, axis_world) => out`: the geometric Jacobian (world frame, linear first) of a
+/// point fixed on `link`, given in the link's frame. `out` must be 6×n; it is written in place.
+/// Prerequisite: [`crate::forward_kinematics`].
+pub fn point_jacobian(
+    model: &RobotModel,
+    kin: &KinematicsData,
+    link: LinkId,
+    point_in_link: &Vector3<f64>,
+    out: &mut Matrix6xX<f64>,
+) {
+    let body = model.link(link).body.map(|b| b.index());
+    let p = crate::point_in_world(model, kin, link, point_in_link);
+    let n = model.dof().min(kin.dof()).min(out.ncols());
+    for i in 0..n {
+        let moves = body.is_some_and(|b| i <= b);
+        let z = kin.axis_world[i];
+        let (lin, ang) = if !moves {
+            (Vector3::zeros(), Vector3::zeros())
+        } else if kin.c.rotational[i] {
+            (z.cross(&(p - kin.body_pos[i])), z)
+        } else {
+            (z, Vector3::zeros())
+        };
+        let mut col = out.column_mut(i);
+        col.fixed_rows_mut::<3>(0).copy_from(&lin);
+        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+}

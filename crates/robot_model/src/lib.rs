@@ -1,0 +1,23 @@
+//! Immutable serial-arm model compiled from URDF.
+//!
+//! `URDF text → UrdfSource (parsed once) → RobotModel (validated, typed ids)`. Every per-step
+//! quantity lives in data structs of the `kinematics` crate, sized from the model.
+//!
+//! ```
+//! use robot_model::{sample, RobotModel};
+//! let model: RobotModel = sample::planar_2r();
+//! assert_eq!(model.dof(), 2);
+//! assert_eq!(model.link(model.tip()).name, "tool");
+//! ```
+#![warn(missing_docs)]
+
+mod error;
+mod model;
+pub mod sample;
+mod urdf;
+mod xml_scan;
+
+pub use error::{Element, ModelError, Position};
+pub use model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+pub use urdf::{ModelOptions, UrdfSource};
+pub use urdf_rs;

@@ -1,0 +1,539 @@
+//! URDF → [`RobotModel`]: parse once, validate everything, resolve names to ids.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use urdf_rs::JointType;
+
+use crate::error::{Element, ModelError, Position};
+use crate::model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+use crate::xml_scan::{self, XmlScan};
+
+/// Options for [`RobotModel::from_urdf_str`] and friends.
+#[derive(Debug, Clone, Default)]
+pub struct ModelOptions {
+    /// The tip link; `None` selects the end of the single chain (an error if the tree branches).
+    pub tip: Option<String>,
+}
+
+/// A parsed URDF together with its text, ready to be compiled (and reused by the simulator
+/// and the recorder, so the file is parsed once).
+#[derive(Debug, Clone)]
+pub struct UrdfSource {
+    /// File name used in messages.
+    pub source_name: String,
+    /// The raw text.
+    pub text: String,
+    /// urdf-rs's parse.
+    pub robot: urdf_rs::Robot,
+    scan: XmlScan,
+}
+
+impl UrdfSource {
+    /// Reads and parses a URDF file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ModelError> {
+        let path = path.as_ref();
+        let source_name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            source_name: source_name.clone(),
+            message: e.to_string(),
+        })?;
+        Self::from_str(&text, &source_name)
+    }
+
+    /// Parses URDF text; `source_name` is used in error messages.
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str, source_name: &str) -> Result<Self, ModelError> {
+        let scan = xml_scan::scan(text).map_err(|(message, pos)| ModelError::Malformed {
+            source_name: source_name.to_string(),
+            position: Some(pos),
+            message,
+        })?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Malformed {
+            source_name: source_name.to_string(),
+            position: None,
+            message: one_line(&e.to_string()),
+        })?;
+        Ok(UrdfSource {
+            source_name: source_name.to_string(),
+            text: text.to_string(),
+            robot,
+            scan,
+        })
+    }
+
+    /// Compiles the model.
+    pub fn compile(&self, options: &ModelOptions) -> Result<RobotModel, ModelError> {
+        compile(&self.robot, &self.source_name, Some(&self.scan), options)
+    }
+}
+
+impl RobotModel {
+    /// Reads, parses and compiles a URDF file.
+    pub fn from_file(path: impl AsRef<Path>, options: &ModelOptions) -> Result<Self, ModelError> {
+        UrdfSource::from_file(path)?.compile(options)
+    }
+
+    /// Parses and compiles URDF text.
+    pub fn from_urdf_str(
+        text: &str,
+        source_name: &str,
+        options: &ModelOptions,
+    ) -> Result<Self, ModelError> {
+        UrdfSource::from_str(text, source_name)?.compile(options)
+    }
+
+    /// Compiles an already parsed `urdf_rs::Robot`. Without the text, a link whose inertial is
+    /// all zeros is taken to have no `<inertial>` element.
+    pub fn from_urdf(
+        robot: &urdf_rs::Robot,
+        source_name: &str,
+        options: &ModelOptions,
+    ) -> Result<Self, ModelError> {
+        compile(robot, source_name, None, options)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+struct Ctx<'a> {
+    source: &'a str,
+    scan: Option<&'a XmlScan>,
+}
+
+impl Ctx<'_> {
+    fn link_el(&self, name: &str) -> Element {
+        Element {
+            tag: "link",
+            name: name.to_string(),
+            position: self.pos(true, name),
+        }
+    }
+    fn joint_el(&self, name: &str) -> Element {
+        Element {
+            tag: "joint",
+            name: name.to_string(),
+            position: self.pos(false, name),
+        }
+    }
+    fn pos(&self, link: bool, name: &str) -> Option<Position> {
+        let s = self.scan?;
+        if link {
+            s.links.get(name).copied()
+        } else {
+            s.joints.get(name).copied()
+        }
+    }
+    fn invalid(&self, element: Element, message: impl Into<String>) -> ModelError {
+        ModelError::Invalid {
+            source_name: self.source.to_string(),
+            element,
+            message: message.into(),
+        }
+    }
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn pose_to_iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = p.xyz.0;
+    let [r, pi, ya] = p.rpy.0;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, ya),
+    )
+}
+
+fn compile(
+    robot: &urdf_rs::Robot,
+    source: &str,
+    scan: Option<&XmlScan>,
+    options: &ModelOptions,
+) -> Result<RobotModel, ModelError> {
+    let ctx = Ctx { source, scan };
+    let robot_el = || Element {
+        tag: "robot",
+        name: robot.name.clone(),
+        position: None,
+    };
+
+    // names → indices, duplicates rejected
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_index.insert(l.name.as_str(), i).is_some() {
+            return Err(ctx.invalid(ctx.link_el(&l.name), "duplicate link name"));
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(ctx.invalid(robot_el(), "the robot has no links"));
+    }
+    let mut joint_names = HashSet::new();
+    let mut parent_joint_of: HashMap<&str, usize> = HashMap::new();
+    let mut has_children: HashSet<&str> = HashSet::new();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if !joint_names.insert(joint.name.as_str()) {
+            return Err(ctx.invalid(ctx.joint_el(&joint.name), "duplicate joint name"));
+        }
+        for (role, l) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+            if !link_index.contains_key(l.as_str()) {
+                return Err(ctx.invalid(
+                    ctx.joint_el(&joint.name),
+                    format!("{role} link \"{l}\" does not exist"),
+                ));
+            }
+        }
+        if joint.parent.link == joint.child.link {
+            return Err(ctx.invalid(
+                ctx.joint_el(&joint.name),
+                "parent and child are the same link (a cycle)",
+            ));
+        }
+        if let Some(prev) = parent_joint_of.insert(joint.child.link.as_str(), j) {
+            return Err(ctx.invalid(
+                ctx.link_el(&joint.child.link),
+                format!(
+                    "link has two parent joints (\"{}\" and \"{}\"): closed loops are not supported",
+                    robot.joints[prev].name, joint.name
+                ),
+            ));
+        }
+        has_children.insert(joint.parent.link.as_str());
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !parent_joint_of.contains_key(n))
+        .collect();
+    if roots.is_empty() {
+        return Err(ctx.invalid(robot_el(), "no root link: the joints form a cycle"));
+    }
+
+    // tip selection
+    let tip_name: &str = match &options.tip {
+        Some(t) => {
+            if !link_index.contains_key(t.as_str()) {
+                return Err(ModelError::UnknownTip {
+                    source_name: source.to_string(),
+                    tip: t.clone(),
+                    known: robot.links.iter().map(|l| l.name.clone()).collect(),
+                });
+            }
+            t.as_str()
+        }
+        None => {
+            if roots.len() > 1 {
+                return Err(ctx.invalid(
+                    robot_el(),
+                    format!(
+                        "the links do not form one tree: several roots ({})",
+                        roots.join(", ")
+                    ),
+                ));
+            }
+            let leaves: Vec<&str> = robot
+                .links
+                .iter()
+                .map(|l| l.name.as_str())
+                .filter(|n| !has_children.contains(n))
+                .collect();
+            match leaves.as_slice() {
+                [one] => one,
+                [] => return Err(ctx.invalid(robot_el(), "no leaf link: the joints form a cycle")),
+                many => {
+                    return Err(ModelError::AmbiguousTip {
+                        source_name: source.to_string(),
+                        candidates: many.iter().map(|s| s.to_string()).collect(),
+                    })
+                }
+            }
+        }
+    };
+
+    // walk tip → root
+    let mut chain_joints: Vec<usize> = Vec::new();
+    let mut visited: HashSet<&str> = HashSet::new();
+    let mut cur = tip_name;
+    visited.insert(cur);
+    while let Some(&j) = parent_joint_of.get(cur) {
+        chain_joints.push(j);
+        cur = robot.joints[j].parent.link.as_str();
+        if !visited.insert(cur) {
+            return Err(ctx.invalid(ctx.link_el(cur), "the joints above this link form a cycle"));
+        }
+    }
+    chain_joints.reverse();
+    let root_name = cur;
+
+    // links: root then each joint's child
+    let mut links: Vec<Link> = Vec::with_capacity(chain_joints.len() + 1);
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut bodies: Vec<Body> = Vec::new();
+    links.push(Link {
+        name: root_name.to_string(),
+        body: None,
+        body_from_link: Isometry3::identity(),
+    });
+
+    for &j in &chain_joints {
+        let uj = &robot.joints[j];
+        let el = || ctx.joint_el(&uj.name);
+        if !finite3(&uj.origin.xyz.0) || !finite3(&uj.origin.rpy.0) {
+            return Err(ctx.invalid(el(), "non-finite number in <origin>"));
+        }
+        if uj.mimic.is_some() {
+            return Err(ctx.invalid(el(), "mimic joints are not supported on the chain"));
+        }
+        let prev = links
+            .last()
+            .map(|l| (l.body, l.body_from_link))
+            .unwrap_or((None, Isometry3::identity()));
+        let parent_from_joint = prev.1 * pose_to_iso(&uj.origin);
+        let child_name = uj.child.link.clone();
+        let kind = match uj.joint_type {
+            JointType::Fixed => None,
+            JointType::Revolute => Some(JointKind::Revolute),
+            JointType::Continuous => Some(JointKind::Continuous),
+            JointType::Prismatic => Some(JointKind::Prismatic),
+            JointType::Floating | JointType::Planar | JointType::Spherical => {
+                let t = format!("{:?}", uj.joint_type).to_lowercase();
+                return Err(ctx.invalid(el(), format!("unsupported joint type \"{t}\" on the chain (only revolute, continuous, prismatic and fixed)")));
+            }
+        };
+        match kind {
+            None => links.push(Link {
+                name: child_name,
+                body: prev.0,
+                body_from_link: parent_from_joint,
+            }),
+            Some(kind) => {
+                let axis = uj.axis.xyz.0;
+                if !finite3(&axis) {
+                    return Err(ctx.invalid(el(), "non-finite number in <axis>"));
+                }
+                let axis = Unit::try_new(Vector3::from(axis), 1e-9)
+                    .ok_or_else(|| ctx.invalid(el(), "zero-length <axis>"))?;
+                let limits = limits_of(&ctx, uj, kind)?;
+                let (damping, friction) = match &uj.dynamics {
+                    Some(d) => (d.damping, d.friction),
+                    None => (0.0, 0.0),
+                };
+                if !(damping.is_finite()
+                    && damping >= 0.0
+                    && friction.is_finite()
+                    && friction >= 0.0)
+                {
+                    return Err(ctx.invalid(el(), format!("<dynamics> damping {damping} and friction {friction} must be finite and ≥ 0")));
+                }
+                let id = JointId(joints.len());
+                let link_id = LinkId(links.len());
+                joints.push(Joint {
+                    name: uj.name.clone(),
+                    kind,
+                    parent_from_joint,
+                    axis,
+                    limits,
+                    damping,
+                    friction,
+                    child_link: link_id,
+                });
+                bodies.push(Body::empty());
+                links.push(Link {
+                    name: child_name,
+                    body: Some(id),
+                    body_from_link: Isometry3::identity(),
+                });
+            }
+        }
+    }
+    if joints.is_empty() {
+        return Err(ctx.invalid(
+            ctx.link_el(tip_name),
+            "no actuated joint between the root and the tip",
+        ));
+    }
+
+    // inertias into bodies
+    for link in &links {
+        let ul = &robot.links[link_index[link.name.as_str()]];
+        let declared = match scan.and_then(|s| s.links_with_inertial.get(&link.name)) {
+            Some(&d) => d,
+            None => !inertial_all_zero(&ul.inertial),
+        };
+        if !declared {
+            continue;
+        }
+        let (mass, com, inertia) = validate_inertial(&ctx, &link.name, &ul.inertial)?;
+        if let Some(b) = link.body {
+            let com_b = link.body_from_link * nalgebra::Point3::from(com);
+            let r = link.body_from_link.rotation.to_rotation_matrix();
+            let inertia_b = r.matrix() * inertia * r.matrix().transpose();
+            bodies[b.0].add(mass, com_b.coords, inertia_b);
+        }
+    }
+    if let (Some(last), Some(lj)) = (bodies.last(), joints.last()) {
+        if last.mass <= 0.0 && last.inertia_about_com.trace() <= 0.0 {
+            return Err(ctx.invalid(
+                ctx.joint_el(&lj.name),
+                "the last actuated joint moves no mass (mass matrix would be singular)",
+            ));
+        }
+    }
+
+    // reach: chain of joint origins at q = 0
+    let mut world_from_body = Isometry3::identity();
+    let mut origins = Vec::with_capacity(joints.len());
+    for j in &joints {
+        world_from_body *= j.parent_from_joint;
+        origins.push(world_from_body.translation.vector);
+    }
+    let reach = origins
+        .windows(2)
+        .map(|w| (w[1] - w[0]).norm())
+        .sum::<f64>()
+        .max(1e-3);
+
+    let tip = LinkId(links.len() - 1);
+    Ok(RobotModel {
+        name: robot.name.clone(),
+        source: source.to_string(),
+        joints,
+        bodies,
+        links,
+        tip,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        reach,
+    })
+}
+
+fn limits_of(
+    ctx: &Ctx<'_>,
+    uj: &urdf_rs::Joint,
+    kind: JointKind,
+) -> Result<JointLimits, ModelError> {
+    let l = &uj.limit;
+    let el = || ctx.joint_el(&uj.name);
+    for (name, v) in [
+        ("lower", l.lower),
+        ("upper", l.upper),
+        ("velocity", l.velocity),
+        ("effort", l.effort),
+    ] {
+        if !v.is_finite() {
+            return Err(ctx.invalid(el(), format!("<limit> {name} is not finite ({v})")));
+        }
+    }
+    let absent = l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0 && l.effort == 0.0;
+    if kind == JointKind::Continuous {
+        let unlimited = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+        return Ok(JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: if absent {
+                f64::INFINITY
+            } else {
+                unlimited(l.velocity)
+            },
+            effort: if absent {
+                f64::INFINITY
+            } else {
+                unlimited(l.effort)
+            },
+        });
+    }
+    if absent {
+        return Err(ctx.invalid(el(), "revolute and prismatic joints need a <limit> element"));
+    }
+    if l.lower > l.upper {
+        return Err(ctx.invalid(
+            el(),
+            format!("<limit> lower {} is above upper {}", l.lower, l.upper),
+        ));
+    }
+    if l.velocity <= 0.0 {
+        return Err(ctx.invalid(
+            el(),
+            format!("<limit> velocity must be > 0 (got {})", l.velocity),
+        ));
+    }
+    if l.effort <= 0.0 {
+        return Err(ctx.invalid(
+            el(),
+            format!("<limit> effort must be > 0 (got {})", l.effort),
+        ));
+    }
+    Ok(JointLimits {
+        lower: l.lower,
+        upper: l.upper,
+        velocity: l.velocity,
+        effort: l.effort,
+    })
+}
+
+fn inertial_all_zero(i: &urdf_rs::Inertial) -> bool {
+    let t = &i.inertia;
+    i.mass.value == 0.0
+        && [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz]
+            .iter()
+            .all(|&v| v == 0.0)
+}
+
+/// Validates an `<inertial>`: finite numbers, mass > 0, inertia symmetric positive
+/// semidefinite with principal moments satisfying the triangle inequality. Returns the mass,
+/// the centre of mass in the link frame and the inertia about it in link-frame axes (the
+/// `<origin rpy>` rotation applied: I_link = R I Rᵀ).
+fn validate_inertial(
+    ctx: &Ctx<'_>,
+    link: &str,
+    inertial: &urdf_rs::Inertial,
+) -> Result<(f64, Vector3<f64>, Matrix3<f64>), ModelError> {
+    let el = || ctx.link_el(link);
+    let m = inertial.mass.value;
+    if !m.is_finite() {
+        return Err(ctx.invalid(el(), format!("<inertial> mass is not finite ({m})")));
+    }
+    if m <= 0.0 {
+        return Err(ctx.invalid(el(), format!("<inertial> mass must be > 0 (got {m})")));
+    }
+    if !finite3(&inertial.origin.xyz.0) || !finite3(&inertial.origin.rpy.0) {
+        return Err(ctx.invalid(el(), "non-finite number in <inertial><origin>"));
+    }
+    let t = &inertial.inertia;
+    let vals = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
+    if vals.iter().any(|v| !v.is_finite()) {
+        return Err(ctx.invalid(el(), "non-finite number in <inertia>"));
+    }
+    let i = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    let scale = i.abs().max().max(1e-12);
+    let tol = 1e-9 * scale;
+    let eig = i.symmetric_eigenvalues();
+    let (e0, e1, e2) = (eig[0], eig[1], eig[2]);
+    if e0.min(e1).min(e2) < -tol {
+        return Err(ctx.invalid(
+            el(),
+            format!("<inertia> is not positive semidefinite (principal moments {e0:.6e}, {e1:.6e}, {e2:.6e})"),
+        ));
+    }
+    let mut p = [e0, e1, e2];
+    p.sort_by(|a, b| a.total_cmp(b));
+    if p[0] + p[1] < p[2] - tol {
+        return Err(ctx.invalid(
+            el(),
+            format!(
+                "<inertia> violates the triangle inequality (principal moments {:.6e} + {:.6e} < {:.6e})",
+                p[0], p[1], p[2]
+            ),
+        ));
+    }
+    let origin = pose_to_iso(&inertial.origin);
+    let r = origin.rotation.to_rotation_matrix();
+    let inertia_link = r.matrix() * i * r.matrix().transpose();
+    Ok((m, origin.translation.vector, inertia_link))
+}

@@ -1,0 +1,48 @@
+//! Pins that every URDF in `tests/bad_inputs/` is rejected with a one-line error naming the file
+//! and the offending element, and that nothing panics.
+
+use std::path::Path;
+
+use robot_model::{ModelOptions, RobotModel};
+
+#[test]
+fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad_inputs");
+    let table = std::fs::read_to_string(dir.join("expected.tsv")).expect("expected.tsv");
+    let mut checked = 0;
+    for line in table
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let cols: Vec<&str> = line.split('\t').collect();
+        let (file, option, expected) = (cols[0], cols[1], cols[2]);
+        if !file.ends_with(".urdf") {
+            continue;
+        }
+        let mut opts = ModelOptions::default();
+        if let Some(tip) = option.strip_prefix("tip=") {
+            opts.tip = Some(tip.to_string());
+        }
+        let path = dir.join(file);
+        let result = std::panic::catch_unwind(|| RobotModel::from_file(&path, &opts));
+        let err = match result {
+            Err(_) => panic!("{file}: loader panicked"),
+            Ok(Ok(_)) => panic!("{file}: accepted, expected an error containing {expected:?}"),
+            Ok(Err(e)) => e.to_string(),
+        };
+        assert!(
+            !err.contains('\n'),
+            "{file}: message is not one line: {err}"
+        );
+        assert!(
+            err.contains(file),
+            "{file}: message does not name the file: {err}"
+        );
+        assert!(
+            err.contains(expected),
+            "{file}: message {err:?} does not contain {expected:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} fixtures checked");
+}

@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<robot name="bad">
+  <link name="world"/>
+  <link name="link1">
+    <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  <joint name="joint1" type="revolute">
+</robot>
