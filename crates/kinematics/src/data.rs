@@ -12,6 +12,8 @@ pub(crate) struct Compiled {
     pub tree_pos: Vec<Vector3<f64>>,
     pub axis: Vec<Vector3<f64>>,
     pub rotational: Vec<bool>,
+    /// 0, 1, 2 when the axis is exactly x, y or z (cheap rotation), 3 otherwise.
+    pub axis_kind: Vec<u8>,
     /// Body the tip is fixed to (`None`: the root) and the tip pose in that body.
     pub tip_body: Option<usize>,
     pub body_from_tip_rot: Matrix3<f64>,
@@ -36,6 +38,13 @@ impl Compiled {
                 .collect(),
             axis: j.iter().map(|j| j.axis.into_inner()).collect(),
             rotational: j.iter().map(|j| j.kind.is_rotational()).collect(),
+            axis_kind: j
+                .iter()
+                .map(|j| {
+                    let a = j.axis.into_inner();
+                    (0..3).find(|&k| a[k] == 1.0 && a.iter().filter(|v| **v == 0.0).count() == 2).map_or(3, |k| k as u8)
+                })
+                .collect(),
             tip_body: tip.body.map(|b| b.index()),
             body_from_tip_rot: *tip.body_from_link.rotation.to_rotation_matrix().matrix(),
             body_from_tip_pos: tip.body_from_link.translation.vector,

@@ -26,6 +26,25 @@ pub(crate) fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     )
 }
 
+/// `r · Rot(axis, angle)`, with the column-mixing shortcut for the coordinate axes.
+#[inline]
+fn rotate_about(r: &Matrix3<f64>, kind: u8, axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (a, b) = match kind {
+        0 => (1, 2),
+        1 => (2, 0),
+        2 => (0, 1),
+        _ => return r * axis_angle(axis, angle),
+    };
+    // rotating about e_k mixes the other two columns: (c_a, c_b) -> (c c_a + s c_b, -s c_a + c c_b)
+    let (s, c) = angle.sin_cos();
+    let mut out = *r;
+    let ca = r.column(a).into_owned();
+    let cb = r.column(b).into_owned();
+    out.set_column(a, &(ca * c + cb * s));
+    out.set_column(b, &(cb * c - ca * s));
+    out
+}
+
 /// `(q) => (body_rot, body_pos, axis_world, world_from_tip)`.
 ///
 /// Updates the position stage of `kin` for joint positions `q` (dim `model.dof()`). Entries of
@@ -42,7 +61,7 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
         let joint_rot = rot * c.tree_rot[i];
         let axis = joint_rot * c.axis[i];
         if c.rotational[i] {
-            rot = joint_rot * axis_angle(&c.axis[i], qi);
+            rot = rotate_about(&joint_rot, c.axis_kind[i], &c.axis[i], qi);
             pos = joint_pos;
         } else {
             rot = joint_rot;

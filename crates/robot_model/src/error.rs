@@ -36,7 +36,7 @@ impl fmt::Display for Element {
         if self.name.is_empty() {
             write!(f, "<{}>", self.tag)
         } else {
-            write!(f, "{} \"{}\"", self.tag, self.name)
+            write!(f, "{} \"{}\"", self.tag, self.name.escape_debug())
         }
     }
 }

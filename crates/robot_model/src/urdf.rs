@@ -48,7 +48,7 @@ impl UrdfSource {
         let scan = xml_scan::scan(text).map_err(|(message, pos)| ModelError::Malformed {
             source_name: source_name.to_string(),
             position: Some(pos),
-            message,
+            message: one_line(&message),
         })?;
         let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Malformed {
             source_name: source_name.to_string(),
