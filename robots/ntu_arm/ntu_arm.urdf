@@ -198,13 +198,13 @@
       <geometry><cylinder radius="0.025" length="0.05"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.06 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.05 0.02"/></geometry>
+      <origin xyz="0.0625 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.075 0.05 0.02"/></geometry>
       <material name="light"><color rgba="0.9 0.85 0.75 1.0"/></material>
     </visual>
     <collision>
-      <origin xyz="0.06 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.05 0.02"/></geometry>
+      <origin xyz="0.0625 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.075 0.05 0.02"/></geometry>
     </collision>
   </link>
 

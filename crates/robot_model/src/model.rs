@@ -188,6 +188,10 @@ impl RobotModel {
     pub fn link(&self, id: LinkId) -> &Link {
         &self.links[id.0]
     }
+    /// Link ids in chain order (root first).
+    pub fn link_ids(&self) -> impl Iterator<Item = LinkId> + '_ {
+        (0..self.links.len()).map(LinkId)
+    }
     /// The root link (its frame is the world frame).
     pub fn root(&self) -> LinkId {
         LinkId(0)

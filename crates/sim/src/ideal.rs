@@ -1,0 +1,276 @@
+//! [`IdealEnv`]: the model's own dynamics integrated with RK4: no contacts, no limits, no
+//! solver. The reference that the rapier engine is compared against.
+
+use kinematics::{
+    forward_dynamics, forward_kinematics, world_from_link, DynamicsData, KinematicsData,
+};
+use nalgebra::{DVector, Isometry3};
+use robot_model::{LinkId, RobotModel};
+
+use crate::environment::{check_len, check_state, fit};
+use crate::{Actuation, Contact, Environment, SimError, StepReport};
+
+/// Settings of the ideal engine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdealOptions {
+    /// Time step (s). Default 1 ms.
+    pub dt: f64,
+}
+
+impl Default for IdealOptions {
+    fn default() -> Self {
+        IdealOptions { dt: 1e-3 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Torque,
+    Velocity,
+}
+
+/// The model integrated exactly as the controllers see it.
+///
+/// - Torque mode: `q̈ = M(q)⁻¹ (τ − b(q, q̇) − g(q) − D q̇)` (CRBA + RNEA + Cholesky from the
+///   `kinematics` crate, `D` the URDF `<dynamics damping>`), classical RK4 with the torque held
+///   over the step. Local error O(dt⁵): at 1 ms it is the reference for the rapier engine.
+/// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
+///   `q ← q + dt q̇` (exact for a held command).
+///
+/// Not modelled: contacts, joint position limits, URDF Coulomb friction.
+pub struct IdealEnv {
+    model: RobotModel,
+    link_ids: Vec<LinkId>,
+    kin: KinematicsData,
+    dyn_: DynamicsData,
+    /// Kinematics at the current state, for [`Environment::world_from_links`].
+    kin_now: KinematicsData,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    time: f64,
+    dt: f64,
+    mode: Mode,
+    tau: Vec<f64>,
+    qd_cmd: Vec<f64>,
+    actuation: Actuation,
+    // RK4 scratch, sized once
+    tau_eff: DVector<f64>,
+    q_stage: DVector<f64>,
+    qd_stage: DVector<f64>,
+    k_q: [DVector<f64>; 4],
+    k_v: [DVector<f64>; 4],
+    q_new: DVector<f64>,
+    qd_new: DVector<f64>,
+}
+
+impl IdealEnv {
+    /// An ideal engine for `model` at q = 0, q̇ = 0 (gravity: `model.gravity()`).
+    pub fn new(model: &RobotModel, options: &IdealOptions) -> Result<Self, SimError> {
+        if !(options.dt.is_finite() && options.dt > 0.0) {
+            return Err(SimError::InvalidOption {
+                name: "dt",
+                message: format!("must be finite and > 0 (got {})", options.dt),
+            });
+        }
+        let n = model.dof();
+        let link_ids = model
+            .links()
+            .iter()
+            .filter_map(|l| model.link_id(&l.name))
+            .collect();
+        let z = || DVector::zeros(n);
+        let mut env = IdealEnv {
+            model: model.clone(),
+            link_ids,
+            kin: KinematicsData::new(model),
+            dyn_: DynamicsData::new(model),
+            kin_now: KinematicsData::new(model),
+            q: z(),
+            qd: z(),
+            time: 0.0,
+            dt: options.dt,
+            mode: Mode::Torque,
+            tau: vec![0.0; n],
+            qd_cmd: vec![0.0; n],
+            actuation: Actuation::default(),
+            tau_eff: z(),
+            q_stage: z(),
+            qd_stage: z(),
+            k_q: [z(), z(), z(), z()],
+            k_v: [z(), z(), z(), z()],
+            q_new: z(),
+            qd_new: z(),
+        };
+        forward_kinematics(&env.model, &mut env.kin_now, &env.q);
+        Ok(env)
+    }
+
+    /// The model this engine integrates.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// `(q_stage, q̇_stage) => (k_q[s], k_v[s]) = (q̇, q̈)`.
+    fn derivative(&mut self, s: usize) -> Result<(), SimError> {
+        forward_kinematics(&self.model, &mut self.kin, &self.q_stage);
+        for ((te, &t), (j, &v)) in self
+            .tau_eff
+            .iter_mut()
+            .zip(&self.tau)
+            .zip(self.model.joints().iter().zip(self.qd_stage.iter()))
+        {
+            *te = t - j.damping * v;
+        }
+        forward_dynamics(
+            &self.model,
+            &self.kin,
+            &mut self.dyn_,
+            &self.qd_stage,
+            &self.tau_eff,
+        )
+        .map_err(|e| SimError::SingularMassMatrix {
+            time: self.time,
+            pivot: e.pivot,
+        })?;
+        self.k_q[s].copy_from(&self.qd_stage);
+        self.k_v[s].copy_from(&self.dyn_.qdd);
+        Ok(())
+    }
+
+    /// `q_stage = q + h k_q[s]`, `q̇_stage = q̇ + h k_v[s]`.
+    fn stage(&mut self, s: usize, h: f64) {
+        self.q_stage.copy_from(&self.q);
+        self.q_stage.axpy(h, &self.k_q[s], 1.0);
+        self.qd_stage.copy_from(&self.qd);
+        self.qd_stage.axpy(h, &self.k_v[s], 1.0);
+    }
+
+    fn rk4(&mut self) -> Result<(), SimError> {
+        let h = self.dt;
+        self.q_stage.copy_from(&self.q);
+        self.qd_stage.copy_from(&self.qd);
+        self.derivative(0)?;
+        self.stage(0, 0.5 * h);
+        self.derivative(1)?;
+        self.stage(1, 0.5 * h);
+        self.derivative(2)?;
+        self.stage(2, h);
+        self.derivative(3)?;
+        self.q_new.copy_from(&self.q);
+        self.qd_new.copy_from(&self.qd);
+        for (s, w) in [(0, 1.0), (1, 2.0), (2, 2.0), (3, 1.0)] {
+            self.q_new.axpy(h * w / 6.0, &self.k_q[s], 1.0);
+            self.qd_new.axpy(h * w / 6.0, &self.k_v[s], 1.0);
+        }
+        Ok(())
+    }
+}
+
+impl Environment for IdealEnv {
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn read_state(&self, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
+        fit(q, self.q.len());
+        fit(qd, self.qd.len());
+        q.copy_from(&self.q);
+        qd.copy_from(&self.qd);
+    }
+
+    fn set_state(&mut self, q: &DVector<f64>, qd: &DVector<f64>) -> Result<(), SimError> {
+        let n = self.dof();
+        check_state("q", q, n)?;
+        check_state("qd", qd, n)?;
+        self.q.copy_from(q);
+        self.qd.copy_from(qd);
+        forward_kinematics(&self.model, &mut self.kin_now, &self.q);
+        Ok(())
+    }
+
+    fn apply_torques(&mut self, tau: &[f64]) -> Result<Actuation, SimError> {
+        check_len("tau", tau.len(), self.dof())?;
+        let mut a = Actuation::default();
+        for ((out, &t), j) in self.tau.iter_mut().zip(tau).zip(self.model.joints()) {
+            *out = a.clamp(t, j.limits.effort);
+        }
+        self.mode = Mode::Torque;
+        self.actuation = a;
+        Ok(a)
+    }
+
+    fn apply_velocities(&mut self, qd_cmd: &[f64]) -> Result<Actuation, SimError> {
+        check_len("qd_cmd", qd_cmd.len(), self.dof())?;
+        let mut a = Actuation::default();
+        for ((out, &v), j) in self.qd_cmd.iter_mut().zip(qd_cmd).zip(self.model.joints()) {
+            *out = a.clamp(v, j.limits.velocity);
+        }
+        self.tau.iter_mut().for_each(|t| *t = 0.0);
+        self.mode = Mode::Velocity;
+        self.actuation = a;
+        Ok(a)
+    }
+
+    fn step(&mut self) -> Result<StepReport, SimError> {
+        match self.mode {
+            Mode::Torque => self.rk4()?,
+            Mode::Velocity => {
+                for ((v, &c), (qn, &q)) in self
+                    .qd_new
+                    .iter_mut()
+                    .zip(&self.qd_cmd)
+                    .zip(self.q_new.iter_mut().zip(self.q.iter()))
+                {
+                    *v = c;
+                    *qn = q + self.dt * c;
+                }
+            }
+        }
+        if let Some(joint) = self
+            .q_new
+            .iter()
+            .zip(self.qd_new.iter())
+            .position(|(q, v)| !q.is_finite() || !v.is_finite())
+        {
+            return Err(SimError::NonFiniteState {
+                time: self.time,
+                joint,
+            });
+        }
+        std::mem::swap(&mut self.q, &mut self.q_new);
+        std::mem::swap(&mut self.qd, &mut self.qd_new);
+        self.time += self.dt;
+        forward_kinematics(&self.model, &mut self.kin_now, &self.q);
+        Ok(StepReport {
+            time: self.time,
+            actuation: self.actuation,
+            contacts: 0,
+            max_depth: 0.0,
+        })
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn contacts(&self) -> &[Contact] {
+        &[]
+    }
+
+    fn world_from_links(&self, out: &mut [Isometry3<f64>]) {
+        for (id, o) in self.link_ids.iter().zip(out.iter_mut()) {
+            *o = world_from_link(&self.model, &self.kin_now, *id);
+        }
+    }
+
+    fn applied_torques(&self) -> Option<&[f64]> {
+        match self.mode {
+            Mode::Torque => Some(&self.tau),
+            Mode::Velocity => None,
+        }
+    }
+}

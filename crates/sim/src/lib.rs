@@ -1,0 +1,51 @@
+//! The simulator adapter: the arm of a [`robot_model::RobotModel`] as an f64 rapier multibody
+//! ([`RapierEnv`]), the model's own dynamics integrated with RK4 ([`IdealEnv`]), and a plugin
+//! API that embeds the arm and a controller in somebody else's rapier scene ([`ArmHandles`]).
+//!
+//! This is the only crate that names rapier types (style P13). Everything rapier-specific
+//! lives here: the glam ↔ nalgebra conversions ([`convert`]), the URDF → multibody loader,
+//! rapier's DoF re-indexing, the torque emulation, contact extraction, FTZ/DAZ.
+//!
+//! One control tick, engine independent:
+//!
+//! ```
+//! use nalgebra::DVector;
+//! use robot_model::{ModelOptions, UrdfSource};
+//! use sim::{Environment, RapierEnv, RapierOptions};
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/ntu_arm/ntu_arm.urdf");
+//! let src = UrdfSource::from_file(path).unwrap();
+//! let model = src.compile(&ModelOptions::default()).unwrap();
+//! let mut env: Box<dyn Environment> =
+//!     Box::new(RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap());
+//! let (mut q, mut qd) = (DVector::zeros(6), DVector::zeros(6));
+//! env.read_state(&mut q, &mut qd);                  // sense
+//! env.apply_torques(&[0.0; 6]).unwrap();            // actuate (held until replaced)
+//! let report = env.step().unwrap();                 // advance dt
+//! assert!((report.time - 1e-3).abs() < 1e-15);
+//! ```
+#![warn(missing_docs)]
+
+mod arm;
+mod contacts;
+pub mod convert;
+mod environment;
+mod error;
+mod ftz;
+mod ideal;
+mod plugin;
+mod rapier_env;
+mod shapes;
+
+pub use arm::{ArmHandles, ArmOptions};
+pub use environment::{Actuation, Command, Contact, ContactBody, Environment, StepReport};
+pub use error::SimError;
+pub use ftz::FlushDenormals;
+pub use ideal::{IdealEnv, IdealOptions};
+pub use plugin::{ArmController, CommandKind, FnController};
+pub use rapier_env::{RapierEnv, RapierOptions};
+pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};
+
+/// The exact rapier this crate is built on (`rapier3d-f64`), for plugin users who build their
+/// own scene around [`ArmHandles`].
+pub use rapier3d_f64 as rapier;
