@@ -277,8 +277,10 @@ def limits(u, chain):
     out = []
     for j in u.moving_joints(chain):
         lim = j.find("limit")
-        out.append((float(lim.get("lower")), float(lim.get("upper")),
-                    float(lim.get("velocity")), float(lim.get("effort"))))
+        # continuous joints have no position limits
+        lo = float(lim.get("lower")) if lim.get("lower") is not None else -float("inf")
+        hi = float(lim.get("upper")) if lim.get("upper") is not None else float("inf")
+        out.append((lo, hi, float(lim.get("velocity")), float(lim.get("effort"))))
     return out
 
 
@@ -376,18 +378,30 @@ def pinocchio_crosscheck(path, base, nq, rng, n=200):
           [model.names[i] for i in range(1, model.njoints)] == [f"joint{i}" for i in range(1, nq + 1)])
     fb, ft = (model.getFrameId(base) if base != "world" else None), model.getFrameId("tool")
     e = 0.0
+    def to_pin(th):
+        # continuous joints have nq = 2 in Pinocchio: (cos, sin)
+        out = pin.neutral(model)
+        for jid in range(1, model.njoints):
+            jm = model.joints[jid]
+            if jm.nq == 2:
+                out[jm.idx_q:jm.idx_q + 2] = [np.cos(th[jm.idx_v]), np.sin(th[jm.idx_v])]
+            else:
+                out[jm.idx_q] = th[jm.idx_v]
+        return out
+
     for _ in range(n):
         q = rng.uniform(-PI, PI, nq)
-        pin.forwardKinematics(model, data, q)
+        qp = to_pin(q)
+        pin.forwardKinematics(model, data, qp)
         pin.updateFramePlacements(model, data)
         t_wb = data.oMf[fb] if fb is not None else pin.SE3.Identity()
         t_bt = (t_wb.inverse() * data.oMf[ft]).homogeneous
-        jw = pin.computeFrameJacobian(model, data, q, ft, pin.LOCAL_WORLD_ALIGNED)
+        jw = pin.computeFrameJacobian(model, data, qp, ft, pin.LOCAL_WORLD_ALIGNED)
         r = t_wb.rotation
         jb = np.vstack([r.T @ jw[:3], r.T @ jw[3:]])
-        mp = pin.crba(model, data, q)
+        mp = pin.crba(model, data, qp)
         mp = np.triu(mp) + np.triu(mp, 1).T
-        gp = pin.computeGeneralizedGravity(model, data, q)
+        gp = pin.computeGeneralizedGravity(model, data, qp)
         tu, ju, mu, gu = urdf_model(u, base, q, g0)
         e = max(e, np.abs(t_bt - tu).max(), np.abs(jb - ju).max(), np.abs(mp - mu).max(), np.abs(gp - gu).max())
     check(f"pinocchio {pin.__version__}: FK, J, M, g == this script's URDF model, {n} random q", e < 1e-10,

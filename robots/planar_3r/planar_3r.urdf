@@ -19,12 +19,12 @@
     </collision>
   </link>
 
-  <joint name="joint1" type="revolute">
+  <joint name="joint1" type="continuous">
     <parent link="world"/>
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" velocity="3" effort="50"/>
+    <limit velocity="3" effort="50"/>
   </joint>
 
   <link name="link1">
@@ -54,12 +54,12 @@
     </collision>
   </link>
 
-  <joint name="joint2" type="revolute">
+  <joint name="joint2" type="continuous">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="1.0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" velocity="3" effort="50"/>
+    <limit velocity="3" effort="50"/>
   </joint>
 
   <link name="link2">
@@ -89,12 +89,12 @@
     </collision>
   </link>
 
-  <joint name="joint3" type="revolute">
+  <joint name="joint3" type="continuous">
     <parent link="link2"/>
     <child link="link3"/>
     <origin xyz="1.0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" velocity="3" effort="50"/>
+    <limit velocity="3" effort="50"/>
   </joint>
 
   <link name="link3">

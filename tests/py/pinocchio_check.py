@@ -12,8 +12,21 @@ model = pin.buildModelFromUrdf(req["urdf"])
 data = model.createData()
 fid = model.getFrameId(req["tip"])
 out = {"joint_names": [model.names[i] for i in range(1, model.njoints)], "states": []}
+def to_pinocchio(q):
+    # continuous joints have nq = 2 in Pinocchio: (cos θ, sin θ)
+    out = pin.neutral(model)
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        th = q[j.idx_v]
+        if j.nq == 2:
+            out[j.idx_q:j.idx_q + 2] = [np.cos(th), np.sin(th)]
+        else:
+            out[j.idx_q] = th
+    return out
+
+
 for q in req["qs"]:
-    q = np.array(q, dtype=float)
+    q = to_pinocchio(np.array(q, dtype=float))
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
     pin.computeJointJacobians(model, data, q)

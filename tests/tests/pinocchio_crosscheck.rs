@@ -39,7 +39,7 @@ fn fk_jacobian_mass_matrix_and_gravity_agree_with_pinocchio() {
                     .iter()
                     .map(|j| {
                         let lo = j.limits.lower.max(-3.0);
-                        let hi = j.limits.upper.min(3.0);
+                        let hi = j.limits.upper.min(3.0); // continuous joints: ±3 rad
                         lo + (hi - lo) * lcg(&mut seed)
                     })
                     .collect()

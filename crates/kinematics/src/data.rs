@@ -42,7 +42,9 @@ impl Compiled {
                 .iter()
                 .map(|j| {
                     let a = j.axis.into_inner();
-                    (0..3).find(|&k| a[k] == 1.0 && a.iter().filter(|v| **v == 0.0).count() == 2).map_or(3, |k| k as u8)
+                    (0..3)
+                        .find(|&k| a[k] == 1.0 && a.iter().filter(|v| **v == 0.0).count() == 2)
+                        .map_or(3, |k| k as u8)
                 })
                 .collect(),
             tip_body: tip.body.map(|b| b.index()),

@@ -1,6 +1,7 @@
 //! Embeds the NTU arm in a user's own rapier scene — a table with a few loose boxes — and
-//! drives it with a task-space PD + gravity-compensation controller (written here with the
-//! `kinematics` crate) that moves the tool along a straight line and pushes a box.
+//! drives it with the project's type-II operational-space controller (`osc_type2`, seed 000)
+//! along a straight line through the shoulder singular set s2 = 0 while the hand pushes a loose
+//! box along the table.
 //!
 //! ```sh
 //! cargo run -p sim --example embed_in_scene
@@ -9,94 +10,215 @@
 //! The scene belongs to the user: `sim` only inserts the arm (`ArmHandles::insert`) and runs
 //! one control tick per physics step (`ArmHandles::step`: read state → controller →
 //! actuators); the physics step is the user's own `PhysicsWorld::step`. The controller is any
-//! `sim::ArmController`; swap `LinePd` for the project's type-II controller by wrapping it
-//! in the same three-line impl.
+//! `sim::ArmController`: here [`Type2InScene`] wraps a `controllers::Controller` in the same
+//! composition as `runner::run_one` (kinematics → singularity analysis → controller step).
+//!
+//! The path is math-spec §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
+//! tool tip goes from (−0.30, 0, 0.3) to (−0.40, 0, 0.3) in 1.5 s (minimum jerk) at the fixed
+//! orientation R* = [[−1,0,0],[0,0,1],[0,1,0]], on the q1 = q3 = 0 branch; q2 passes through 0
+//! at x0 = −0.35. In the world (z up) that is a horizontal line along −x at height 0, 0.3 m to
+//! the side (+y) of the base, the flat hand pointing along −x: the hand's tip face pushes a 7 cm
+//! box that sits on a table 4.5 cm below the arm's plane.
+//!
+//! The scene logic is [`run_scene`], so a test can call it (`tests/tests/embed_in_scene.rs`
+//! includes this file with `#[path]`).
 
+#![allow(dead_code)]
+
+use std::path::Path;
 use std::time::Instant;
 
-use kinematics::{coriolis_and_gravity, update_kinematics, DynamicsData, KinematicsData};
-use nalgebra::{DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
+use controllers::{
+    Controller, ControllerSpec, Goal, GoalSpec, ModeTracker, StepContext, Trajectory,
+};
+use kinematics::{update_kinematics, KinematicsData};
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use robot_model::{ModelOptions, RobotModel, UrdfSource};
 use sim::rapier::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector,
 };
 use sim::{ArmController, ArmHandles, ArmOptions, Command, ContactBody, FlushDenormals};
+use singularity::{analyze, AnalysisParams, SingularityData};
 
-/// Tool moves from `start` along `direction` at `speed` for `duration`, orientation held.
-struct Line {
-    start: Isometry3<f64>,
-    direction: Vector3<f64>,
-    speed: f64,
-    duration: f64,
+/// The controller, as a scenario TOML would give it.
+pub const CONTROLLER_TOML: &str = r#"kind = "osc_type2""#;
+
+/// The goal: scenario I′ backwards (tip leads, pushes the box), positions in D-H frame 0.
+pub const GOAL_TOML: &str = r#"
+kind = "line"
+frame = "base"
+from = [-0.30, 0.0, 0.3]
+to = [-0.40, 0.0, 0.3]
+duration = 1.5
+orientation = { matrix = [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]] }
+"#;
+
+/// IK seed for the start of the line (q1 = q3 = 0 branch, q2 > 0 before the crossing), deg.
+const Q_SEED_DEG: [f64; 6] = [0.0, 9.6, 0.0, -100.0, 0.0, 0.0];
+
+/// What one run of the scene gives.
+#[derive(Debug, Clone)]
+pub struct SceneReport {
+    /// Physics/control steps (1 kHz).
+    pub steps: usize,
+    /// RMS of the tool position error over the run (m).
+    pub rms_error: f64,
+    /// Max tool position error (m).
+    pub max_error: f64,
+    /// Max tool orientation error (rad).
+    pub max_orientation_error: f64,
+    /// Mode changes `(t, from, to)` of the controller, the first mode with `from = "start"`.
+    pub modes: Vec<(f64, &'static str, &'static str)>,
+    /// Steps in which the controller reported a saturated command.
+    pub saturated_steps: usize,
+    /// Torques clamped by the actuators (sum over steps).
+    pub clamped: usize,
+    /// Displacement of the pushed box along world −x (m) and its total displacement (m).
+    pub box_pushed_x: f64,
+    /// Total displacement of the pushed box (m).
+    pub box_moved: f64,
+    /// Largest displacement of the two other boxes (m): they should stay put.
+    pub others_moved: f64,
+    /// Steps in which the hand (link6) pushed on the box (normal impulse > 0).
+    pub hand_box_contact_steps: usize,
+    /// Largest normal force of the hand on the box (N).
+    pub max_push_force: f64,
+    /// Lowest q2 and highest q2 seen (rad): q2 must cross 0.
+    pub q2_range: (f64, f64),
+    /// Any non-finite state or command seen.
+    pub non_finite: bool,
+    /// Wall time of the loop (s).
+    pub wall_s: f64,
 }
 
-impl Line {
-    /// Desired (position, linear velocity) at time t.
-    fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let s = t.clamp(0.0, self.duration);
-        let v = if t < self.duration { self.speed } else { 0.0 };
-        (
-            self.start.translation.vector + self.direction * (self.speed * s),
-            self.direction * v,
-        )
+/// A `controllers::Controller` wrapped as a `sim::ArmController`: every tick runs kinematics,
+/// the singularity analysis and the controller step at the measured (q, q̇), like
+/// `runner::run_one`.
+pub struct Type2InScene {
+    model: RobotModel,
+    ctrl: Box<dyn Controller>,
+    kin: KinematicsData,
+    analysis: SingularityData,
+    params: AnalysisParams,
+    goal: Goal,
+    dt: f64,
+    modes: ModeTracker,
+    /// Mode changes seen so far.
+    pub changes: Vec<(f64, &'static str, &'static str)>,
+    /// Last tool position / orientation error (m, rad).
+    pub err: (f64, f64),
+    /// Steps with a saturated command.
+    pub saturated: usize,
+    /// Non-finite command seen.
+    pub non_finite: bool,
+}
+
+impl Type2InScene {
+    /// Builds the controller and its buffers from a spec and a built goal.
+    pub fn new(
+        model: &RobotModel,
+        spec: &ControllerSpec,
+        goal: Goal,
+        dt: f64,
+    ) -> Result<Self, Box<dyn std::error::Error>> {
+        let ctrl = spec.build(model)?;
+        let task = ctrl.task();
+        Ok(Type2InScene {
+            model: model.clone(),
+            ctrl,
+            kin: KinematicsData::new(model),
+            analysis: SingularityData::new(model, task),
+            params: AnalysisParams::for_model(model),
+            goal,
+            dt,
+            modes: ModeTracker::default(),
+            changes: Vec::new(),
+            err: (0.0, 0.0),
+            saturated: 0,
+            non_finite: false,
+        })
     }
 }
 
-/// τ = Jᵀ [Kp_p e_p + Kd_p ė_p ; Kp_o e_o − Kd_o ω] + g(q) − D q̇  (tool frame, world axes).
-struct LinePd {
-    model: RobotModel,
-    kin: KinematicsData,
-    dy: DynamicsData,
-    line: Line,
-    tau: DVector<f64>,
-    /// Last position error norm (m) and orientation error (rad), for reporting.
-    err: (f64, f64),
-}
-
-impl LinePd {
-    const KP_POS: f64 = 1500.0; // N/m
-    const KD_POS: f64 = 60.0; // N·s/m
-    const KP_ROT: f64 = 30.0; // N·m/rad
-    const KD_ROT: f64 = 1.0; // N·m·s/rad
-    const JOINT_DAMPING: f64 = 0.3; // N·m·s/rad
-}
-
-impl ArmController for LinePd {
+impl ArmController for Type2InScene {
     fn command(&mut self, t: f64, q: &DVector<f64>, qd: &DVector<f64>) -> Command<'_> {
         update_kinematics(&self.model, &mut self.kin, q, qd);
-        coriolis_and_gravity(&self.model, &self.kin, &mut self.dy, qd);
-        let (p_des, v_des) = self.line.at(t);
-        let pose = self.kin.world_from_tip;
-        let e_p = p_des - pose.translation.vector;
-        let r_err: UnitQuaternion<f64> = self.line.start.rotation * pose.rotation.inverse();
-        let e_o = r_err.scaled_axis();
-        let twist = self.kin.tip_twist;
-        let v = Vector3::new(twist[0], twist[1], twist[2]);
-        let w = Vector3::new(twist[3], twist[4], twist[5]);
-        let f = Self::KP_POS * e_p + Self::KD_POS * (v_des - v);
-        let m = Self::KP_ROT * e_o - Self::KD_ROT * w;
-        let wrench = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
-        self.tau = self.kin.jacobian.transpose() * wrench;
-        self.tau += &self.dy.gravity;
-        self.tau.axpy(-Self::JOINT_DAMPING, qd, 1.0);
+        analyze(&self.model, &self.kin, &self.params, &mut self.analysis);
+        let ctx = StepContext {
+            model: &self.model,
+            kin: &self.kin,
+            analysis: &self.analysis,
+            analysis_params: &self.params,
+            goal: &self.goal,
+            t,
+            dt: self.dt,
+        };
+        let sol = self.ctrl.step(&ctx);
+        if let Some(tr) = self.modes.update(sol.status) {
+            self.changes
+                .push((t, tr.from.map_or("start", |s| s.name()), tr.to.name()));
+        }
+        if sol.diagnostics.saturated {
+            self.saturated += 1;
+        }
+        if sol.command.iter().any(|x| !x.is_finite()) {
+            self.non_finite = true;
+            return Command::Hold;
+        }
+        // tracking error against the reference, world frame (as the runner measures it)
+        let r = self.goal.sample(t);
+        let pose = &self.kin.world_from_tip;
+        let e_p = r.position - pose.translation.vector;
+        let e_o = controllers::orientation_error(&pose.rotation.to_rotation_matrix(), &r.rotation);
         self.err = (e_p.norm(), e_o.norm());
-        Command::Torques(self.tau.as_slice())
+        match sol.kind {
+            controllers::CommandKind::JointTorque => Command::Torques(sol.command.as_slice()),
+            controllers::CommandKind::JointVelocity => Command::Velocities(sol.command.as_slice()),
+        }
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../robots/ntu_arm/ntu_arm.urdf"
-    );
-    let src = UrdfSource::from_file(path)?;
+/// Builds the scene, runs `duration` seconds at 1 kHz and reports. `verbose` prints a line
+/// every 0.25 s.
+pub fn run_scene(
+    urdf: &Path,
+    duration: f64,
+    verbose: bool,
+) -> Result<SceneReport, Box<dyn std::error::Error>> {
+    let src = UrdfSource::from_file(urdf)?;
     let model = src.compile(&ModelOptions::default())?;
+    let n = model.dof();
 
-    // --- the user's scene -------------------------------------------------------------------
+    // --- the start state: IK onto the line's first pose ----------------------------------------
+    let goal_spec: GoalSpec = toml::from_str(GOAL_TOML)?;
+    let seed = DVector::from_iterator(n, Q_SEED_DEG.iter().map(|d| d.to_radians()));
+    let mut kin = KinematicsData::new(&model);
+    update_kinematics(&model, &mut kin, &seed, &DVector::zeros(n));
+    let goal = goal_spec.build(&model, &kin.world_from_tip)?;
+    let r0 = goal.sample(0.0);
+    let target = Isometry3::from_parts(
+        Translation3::from(r0.position),
+        UnitQuaternion::from_rotation_matrix(&r0.rotation),
+    );
+    let q_start = controllers::inverse_kinematics(
+        &model,
+        &target,
+        &seed,
+        singularity::TaskSpace::full(),
+        1e-12,
+    )
+    .ok_or("inverse kinematics onto the line's start did not converge")?;
+    update_kinematics(&model, &mut kin, &q_start, &DVector::zeros(n));
+    let tip0 = kin.world_from_tip.translation.vector; // world (−0.30, 0.3, 0)
+    let travel = r0.position - goal.sample(goal.end_time()).position; // along +x, 0.1 m
+    let dir = -travel.normalize(); // world −x
+
+    // --- the user's scene --------------------------------------------------------------------
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(0.0, 0.0, -9.81);
     world.integration_parameters.dt = 1e-3;
     world.integration_parameters.contact_recycling = false;
+    let dt = world.integration_parameters.dt;
 
     // the arm, at the world origin
     let mut arm = ArmHandles::insert(
@@ -107,66 +229,74 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &mut world.multibody_joints,
         &ArmOptions::default(),
     )?;
-    // start with the elbow bent and the forearm tilted down, tool pointing along −x
-    let q_start = DVector::from_vec(vec![-0.6, 0.0, 0.0, -1.4, 0.0, 0.0]);
     arm.set_state(
         &mut world.bodies,
         &mut world.multibody_joints,
         &q_start,
-        &DVector::zeros(6),
+        &DVector::zeros(n),
     )?;
-    let mut kin = KinematicsData::new(&model);
-    update_kinematics(&model, &mut kin, &q_start, &DVector::zeros(6));
-    let tool0 = kin.world_from_tip;
-    let p0 = tool0.translation.vector;
 
-    // a table whose top is 2 cm below the tool tip, under the tool's path
-    let half_box = 0.02;
-    let table_top = p0.z - half_box;
+    // a table whose top is 4.5 cm below the arm's plane (the elbow housing reaches −3.5 cm),
+    // under the hand's path and beyond
+    let table_top = tip0.z - 0.045;
+    let table_centre = tip0 + dir * 0.1;
     let (_table, _) = world.insert(
-        RigidBodyBuilder::fixed().translation(Vector::new(p0.x - 0.1, p0.y, table_top - 0.05)),
-        ColliderBuilder::cuboid(0.2, 0.15, 0.05).friction(0.5),
+        RigidBodyBuilder::fixed().translation(Vector::new(
+            table_centre.x,
+            table_centre.y,
+            table_top - 0.02,
+        )),
+        ColliderBuilder::cuboid(0.25, 0.2, 0.02).friction(0.5),
     );
-    // loose boxes: one on the line, 4 cm ahead of the tool; two more off to the side
+    // loose boxes: a 7 cm cube 2 cm ahead of the tool tip on the line, two smaller ones aside
+    let h = 0.035;
+    let ahead = tip0 + dir * (0.02 + h);
     let mut boxes: Vec<RigidBodyHandle> = Vec::new();
-    for (dx, dy) in [(-0.06 - half_box, 0.0), (-0.1, 0.1), (-0.2, -0.1)] {
+    for (centre, half, mass) in [
+        (Vector3::new(ahead.x, ahead.y, table_top + h), h, 0.2),
+        (
+            Vector3::new(ahead.x - 0.05, ahead.y + 0.13, table_top + 0.02),
+            0.02,
+            0.1,
+        ),
+        (
+            Vector3::new(ahead.x - 0.12, ahead.y - 0.12, table_top + 0.02),
+            0.02,
+            0.1,
+        ),
+    ] {
         let (b, _) = world.insert(
             RigidBodyBuilder::dynamic()
-                .translation(Vector::new(
-                    p0.x + dx,
-                    p0.y + dy,
-                    table_top + half_box + 1e-3,
-                ))
+                .translation(Vector::new(centre.x, centre.y, centre.z + 1e-4))
                 .can_sleep(false),
-            ColliderBuilder::cuboid(half_box, half_box, half_box)
-                .mass(0.2)
+            ColliderBuilder::cuboid(half, half, half)
+                .mass(mass)
                 .friction(0.5),
         );
         boxes.push(b);
     }
-    let pushed_start = world.bodies[boxes[0]].translation();
+    let start_pos: Vec<_> = boxes
+        .iter()
+        .map(|b| world.bodies[*b].translation())
+        .collect();
 
-    // --- the controller: a straight line along −x, 0.05 m/s for 3 s ---------------------------
-    let mut ctrl = LinePd {
-        kin: KinematicsData::new(&model),
-        dy: DynamicsData::new(&model),
-        line: Line {
-            start: tool0,
-            direction: -Vector3::x(),
-            speed: 0.05,
-            duration: 3.0,
-        },
-        tau: DVector::zeros(6),
-        err: (0.0, 0.0),
-        model: model.clone(),
-    };
+    // --- the controller: osc_type2 from its TOML spec ------------------------------------------
+    let spec: ControllerSpec = toml::from_str(CONTROLLER_TOML)?;
+    let mut ctrl = Type2InScene::new(&model, &spec, goal, dt)?;
 
-    // --- the loop: control tick, then the user's physics step --------------------------------
-    let dt = world.integration_parameters.dt;
-    let steps = 4000;
+    // --- the loop: control tick, then the user's physics step ----------------------------------
+    let steps = (duration / dt).round() as usize;
+    let hand = model.link_id("link6").ok_or("no link6")?;
     let mut contacts = Vec::new();
-    let (mut max_err, mut sum_err) = (0.0_f64, 0.0_f64);
+    let (mut max_err, mut sum_sq, mut max_rot) = (0.0_f64, 0.0_f64, 0.0_f64);
     let mut clamped = 0;
+    let mut hand_box = 0;
+    let mut max_push = 0.0_f64;
+    let mut q = DVector::zeros(n);
+    let mut qd = DVector::zeros(n);
+    let mut q2_range = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut non_finite = false;
+    let pushed_collider = world.bodies[boxes[0]].colliders()[0];
     let wall = Instant::now();
     for k in 0..steps {
         let t = k as f64 * dt;
@@ -175,41 +305,122 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         clamped += a.clamped;
         world.step();
         max_err = max_err.max(ctrl.err.0);
-        sum_err += ctrl.err.0;
-        if (k + 1) % 500 == 0 {
-            arm.contacts(&world.narrow_phase, &world.colliders, dt, &mut contacts);
-            let touching: Vec<String> = contacts
+        max_rot = max_rot.max(ctrl.err.1);
+        sum_sq += ctrl.err.0 * ctrl.err.0;
+        arm.read_state(&world.multibody_joints, &mut q, &mut qd)?;
+        if q.iter().chain(qd.iter()).any(|x| !x.is_finite()) {
+            non_finite = true;
+            break;
+        }
+        q2_range = (q2_range.0.min(q[1]), q2_range.1.max(q[1]));
+        // contacts of the hand with the pushed box (world-frame contact list of the arm)
+        arm.contacts(&world.narrow_phase, &world.colliders, dt, &mut contacts);
+        let mut push_force = 0.0;
+        for pair in world.narrow_phase.contact_pairs() {
+            let (c1, c2) = (pair.collider1, pair.collider2);
+            let other = if c1 == pushed_collider {
+                c2
+            } else if c2 == pushed_collider {
+                c1
+            } else {
+                continue;
+            };
+            if arm.collider_link(other) != Some(hand) {
+                continue;
+            }
+            for m in pair.manifolds() {
+                push_force += m.points.iter().map(|p| p.data.impulse / dt).sum::<f64>();
+            }
+        }
+        if push_force > 0.0 {
+            hand_box += 1;
+            max_push = max_push.max(push_force);
+        }
+        if verbose && (k + 1) % 250 == 0 {
+            let b = world.bodies[boxes[0]].translation();
+            let arm_touching: Vec<String> = contacts
                 .iter()
                 .filter(|c| c.other == ContactBody::External && c.force > 0.0)
                 .filter_map(|c| c.link().map(|l| model.link(l).name.clone()))
                 .collect::<std::collections::BTreeSet<_>>()
                 .into_iter()
                 .collect();
-            let b = world.bodies[boxes[0]].translation();
+            let last_mode = ctrl.changes.last().map_or("?", |c| c.2);
             println!(
-                "t = {:.1} s  tool error {:6.2} mm, {:5.2} mrad   pushed box moved {:6.1} mm   arm touching {:?}",
+                "t = {:.2} s  q2 = {:+6.2}°  tool error {:6.2} mm, {:5.2} mrad  mode {:<18}  pushed box moved {:5.1} mm  arm touching {:?}",
                 t + dt,
+                q[1].to_degrees(),
                 ctrl.err.0 * 1e3,
                 ctrl.err.1 * 1e3,
-                (b - pushed_start).length() * 1e3,
-                touching
+                last_mode,
+                (b - start_pos[0]).length() * 1e3,
+                arm_touching
             );
         }
     }
-    let b = world.bodies[boxes[0]].translation();
-    let others: f64 = boxes[1..]
-        .iter()
-        .map(|h| world.bodies[*h].translation().z - (table_top + half_box))
-        .fold(0.0, |m: f64, z| m.max(z.abs()));
-    println!(
-        "tracking error: mean {:.2} mm, max {:.2} mm; pushed box moved {:.1} mm along x; other boxes rest on the table (|Δz| ≤ {:.1} mm); {} clamped torques; {:.2} s wall for {:.1} s simulated",
-        sum_err / steps as f64 * 1e3,
-        max_err * 1e3,
-        (pushed_start.x - b.x) * 1e3,
-        others * 1e3,
+    let wall_s = wall.elapsed().as_secs_f64();
+    let moved = |i: usize| (world.bodies[boxes[i]].translation() - start_pos[i]).length();
+    let b0 = world.bodies[boxes[0]].translation();
+    Ok(SceneReport {
+        steps,
+        rms_error: (sum_sq / steps.max(1) as f64).sqrt(),
+        max_error: max_err,
+        max_orientation_error: max_rot,
+        modes: ctrl.changes.clone(),
+        saturated_steps: ctrl.saturated,
         clamped,
-        wall.elapsed().as_secs_f64(),
-        steps as f64 * dt
+        box_pushed_x: dir.x * (b0.x - start_pos[0].x) + dir.y * (b0.y - start_pos[0].y),
+        box_moved: moved(0),
+        others_moved: moved(1).max(moved(2)),
+        hand_box_contact_steps: hand_box,
+        max_push_force: max_push,
+        q2_range,
+        non_finite: non_finite || ctrl.non_finite,
+        wall_s,
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/ntu_arm/ntu_arm.urdf"
+    );
+    let r = run_scene(Path::new(urdf), 2.0, true)?;
+    println!();
+    println!(
+        "tool position error: RMS {:.2} mm, max {:.2} mm (orientation max {:.2} mrad)",
+        r.rms_error * 1e3,
+        r.max_error * 1e3,
+        r.max_orientation_error * 1e3
+    );
+    println!(
+        "q2 from {:+.2}° to {:+.2}° (the shoulder singular set s2 = 0 is crossed)",
+        r.q2_range.0.to_degrees(),
+        r.q2_range.1.to_degrees()
+    );
+    println!("controller modes:");
+    for (t, from, to) in &r.modes {
+        println!("  t = {t:.3} s  {from} -> {to}");
+    }
+    println!(
+        "saturated steps {}, clamped torques {}; the hand pushed the box in {} of {} steps (max {:.2} N)",
+        r.saturated_steps, r.clamped, r.hand_box_contact_steps, r.steps, r.max_push_force
+    );
+    println!(
+        "pushed box moved {:.1} mm (along the push {:.1} mm); the other boxes moved ≤ {:.2} mm",
+        r.box_moved * 1e3,
+        r.box_pushed_x * 1e3,
+        r.others_moved * 1e3
+    );
+    println!(
+        "{:.2} s wall for {:.1} s simulated{}",
+        r.wall_s,
+        r.steps as f64 * 1e-3,
+        if r.non_finite {
+            "  NON-FINITE VALUES SEEN"
+        } else {
+            ""
+        }
     );
     Ok(())
 }

@@ -1,8 +1,13 @@
 //! `singular`: the command line. The only crate that uses `anyhow`.
 
 mod analyze;
+mod bench_cmd;
+mod map_cmd;
+mod scenario_cmds;
+mod validate;
 
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
@@ -18,12 +23,33 @@ struct Cli {
 enum Command {
     /// Kinematics, dynamics and singularity analysis of one state of a URDF arm.
     Analyze(analyze::AnalyzeArgs),
+    /// Run one scenario under one controller, write the MCAP, print a summary.
+    Run(scenario_cmds::RunArgs),
+    /// Run a scenario under several controllers in parallel, print one table, write plots.
+    Compare(scenario_cmds::CompareArgs),
+    /// Draw a singularity map over a 2-D slice of joint space.
+    Map(map_cmd::MapArgs),
+    /// Check a URDF or a scenario file and print what is wrong, or OK.
+    Validate(validate::ValidateArgs),
+    /// Quick per-stage benchmark on this machine.
+    Bench(bench_cmd::BenchArgs),
 }
+
+/// Set by SIGINT/SIGTERM; runs stop at the next step and finish their recordings.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Analyze(args) => analyze::run(&args),
+    if matches!(cli.command, Command::Run(_) | Command::Compare(_)) {
+        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    }
+    let result = match &cli.command {
+        Command::Analyze(a) => analyze::run(a),
+        Command::Run(a) => scenario_cmds::run(a, &INTERRUPTED),
+        Command::Compare(a) => scenario_cmds::compare_cmd(a, &INTERRUPTED),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Validate(a) => validate::run(a),
+        Command::Bench(a) => bench_cmd::run(a),
     };
     match result {
         Ok(code) => code,

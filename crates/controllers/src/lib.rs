@@ -1,0 +1,94 @@
+//! Singularity-handling controllers for serial arms: the DLS family, singular value filtering,
+//! the singularity-consistent adjoint method, seed 001's virtual control, and operational-space
+//! control with seed 000's type-II handling.
+//!
+//! Layered API (house style P5):
+//! * a **core function per method over plain matrices** (`dls::solve(J̃, ẋ̃, params, q̇)`,
+//!   `svf::solve(svd, ẋ̃, ν, σ0, q̇)`, `sc_adjoint::solve(..)`, `osc::solve(J, chol M, b+g, F*,
+//!   ..)`, …);
+//! * a thin [`Controller`] over `(model, kinematics, analysis, goal, t)` ([`StepContext`]),
+//!   returning a [`Solution`]: the command (joint velocity or torque, preallocated), a
+//!   [`Status`] (reaching a singularity is a status, never an error) and [`Diagnostics`];
+//! * controllers and goals as serde data: [`ControllerSpec`] (`kind = "dls"`, …) and
+//!   [`GoalSpec`] (`kind = "line"`, …), validated at build time into [`ControllerError`].
+//!
+//! One step, after `kinematics::update_kinematics` and `singularity::analyze` at the same
+//! state: `(q, q̇, J, J̇q̇, SVD of J̃ = W J, x_d(t)) => command`. Velocity methods compute
+//! `q̇ = J̃# W (ẋ_d + K e)` (thresholds on the scaled σ̃ of the analysis); torque methods compute
+//! M, b, g and the Cholesky factor of M themselves. Joint velocity and torque limits of the
+//! model are always enforced. No step allocates or panics.
+//!
+//! ```
+//! use controllers::{ControllerSpec, GoalSpec, IdealLoop, IdealLoopConfig, Trajectory};
+//! use nalgebra::DVector;
+//! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
+//! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
+//! let mut ctrl = spec.build(&model).unwrap();
+//! let mut sim = IdealLoop::new(&model, ctrl.task());
+//! let q0 = DVector::from_vec(vec![0.3, 0.8, 0.5]);
+//! let start = sim.tip_pose(&model, &q0);
+//! let goal: GoalSpec = toml::from_str("kind = \"line\"\nto = [1.5, 1.5, 0.0]\nduration = 1.0").unwrap();
+//! let goal = goal.build(&model, &start).unwrap();
+//! let log = sim.run(&model, ctrl.as_mut(), &goal, &q0, &DVector::zeros(3), 1.2, &IdealLoopConfig::default());
+//! assert!(log.rms() < 0.01);
+//! ```
+#![warn(missing_docs)]
+#![deny(bare_trait_objects)]
+
+mod controller;
+pub mod dls;
+pub mod dls_selective;
+pub mod dls_variable;
+mod error;
+mod frames;
+mod goal_spec;
+pub mod ideal_loop;
+pub mod jacobian_derivative;
+mod limits;
+pub mod linalg;
+mod orientation;
+pub mod osc;
+pub mod osc_dls;
+pub mod osc_svf;
+pub mod osc_type2;
+pub mod path;
+pub mod pinv;
+pub mod potential;
+mod resolved_rate;
+pub mod sc_adjoint;
+mod solution;
+mod spec;
+pub mod sr_inverse;
+pub mod svf;
+mod task;
+mod trajectory;
+pub mod virtual_control;
+
+pub use controller::{Controller, StepContext};
+pub use dls::{Dls, DlsParams};
+pub use dls_selective::{DlsSelective, DlsSelectiveParams};
+pub use dls_variable::{DlsVariable, DlsVariableParams};
+pub use error::ControllerError;
+pub use frames::{point_in_world, rotation_in_world, world_from_fixed_link, FixedFrame};
+pub use goal_spec::{CircleSpec, GoalSpec, HoldSpec, LineSpec, OrientationSpec, WaypointsSpec};
+pub use ideal_loop::{inverse_kinematics, IdealLoop, IdealLoopConfig, RunLog, TickLog};
+pub use limits::{clip_to_limits, scale_to_limits, JointLimitSet};
+pub use orientation::{log_map, orientation_error, orientation_error_cross};
+pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};
+pub use osc_dls::{OscDls, OscDlsParams};
+pub use osc_svf::{OscSvf, OscSvfParams};
+pub use osc_type2::{BoundaryJacobian, OscType2, OscType2Params, Type2Mode};
+pub use path::{saturated_goal_law, LinePath};
+pub use pinv::{Pinv, PinvParams};
+pub use resolved_rate::{ResolvedRate, VelocityInput, VelocityMethod};
+pub use sc_adjoint::{ScAdjoint, ScAdjointParams, ScBranch, ScState};
+pub use solution::{CommandKind, Diagnostics, ModeTracker, Solution, Status, Transition};
+pub use spec::ControllerSpec;
+pub use sr_inverse::{SrInverse, SrInverseParams};
+pub use svf::{Svf, SvfParams};
+pub use task::{TaskMap, TaskSelection, TrackingError};
+pub use trajectory::{
+    Circle, Goal, Hold, Line, MinJerk, OrientationProfile, Reference, Segment, Trajectory,
+    Waypoints,
+};
+pub use virtual_control::{NullInput, VirtualControl, VirtualControlParams};

@@ -1,0 +1,66 @@
+//! Joint velocity and torque limits from the model, always enforced after a method's core.
+//!
+//! Velocities are scaled as a whole vector (direction preserved: the task direction of a
+//! resolved-rate command and the SC direction stay exact); torques are clipped per joint
+//! (gravity compensation of the unsaturated joints is kept).
+
+use nalgebra::DVector;
+use robot_model::RobotModel;
+
+/// Per-joint limits copied from the model at build time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLimitSet {
+    /// Velocity limits (rad/s or m/s), > 0, may be `inf`.
+    pub velocity: Vec<f64>,
+    /// Effort limits (N·m or N), > 0, may be `inf`.
+    pub effort: Vec<f64>,
+}
+
+impl JointLimitSet {
+    /// From the model.
+    pub fn from_model(model: &RobotModel) -> Self {
+        JointLimitSet {
+            velocity: model.joints().iter().map(|j| j.limits.velocity).collect(),
+            effort: model.joints().iter().map(|j| j.limits.effort).collect(),
+        }
+    }
+
+    /// The smallest velocity limit (rad/s).
+    pub fn min_velocity(&self) -> f64 {
+        self.velocity.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// `q̇ => s·q̇` with the largest `s ∈ (0, 1]` meeting every `|q̇_i| ≤ limit_i`. Returns `s`.
+pub fn scale_to_limits(qd: &mut DVector<f64>, limits: &[f64]) -> f64 {
+    let mut s = 1.0f64;
+    for (x, l) in qd.iter().zip(limits) {
+        let a = x.abs();
+        if a > *l && a > 0.0 {
+            s = s.min(l / a);
+        }
+    }
+    if s < 1.0 {
+        *qd *= s;
+    }
+    s
+}
+
+/// `τ => clip(τ, ±limit)` per joint. Returns the smallest ratio limit/|τ_i| below 1 (1 when
+/// nothing was clipped).
+pub fn clip_to_limits(tau: &mut DVector<f64>, limits: &[f64]) -> f64 {
+    let mut s = 1.0f64;
+    for (x, l) in tau.iter_mut().zip(limits) {
+        let a = x.abs();
+        if a > *l {
+            s = s.min(l / a);
+            *x = x.signum() * l;
+        }
+    }
+    s
+}
+
+/// True when every entry is finite.
+pub(crate) fn all_finite(v: &DVector<f64>) -> bool {
+    v.as_slice().iter().all(|x| x.is_finite())
+}

@@ -1,0 +1,620 @@
+//! Singularity-consistent (SC) adjoint-Jacobian method (Nenchev, Tsumaki, Uchiyama; seed 002),
+//! math-spec §10.
+//!
+//! `(J̃ = ŨΣ̃Ṽᵀ square, ẋ_r) => q̇ = a·b·adj(Ĵ)·û`, with the velocity metric `T_u`
+//! (`Ĵ = T_u J`, `û = T_u ẋ_r/‖T_u ẋ_r‖`), so that `J q̇ = a·b·det(Ĵ)·(ẋ_r/‖·‖)`: the task
+//! direction is kept exactly everywhere, singular points included; only the speed changes.
+//!
+//! * **b rule** [REC]: `b = min(v_r/|det Ĵ|, q̇_max/‖adj(Ĵ) û‖)`, so the speed is exact away
+//!   from singularities and `‖q̇‖ ≤ q̇_max` near them.
+//! * **sign a**: `sign(det Ĵ)` outside the vicinity (σ̃_min < `vicinity`, exit at
+//!   `vicinity·hysteresis`), held constant inside it.
+//! * **Motion patterns** inside the vicinity:
+//!   - the command has a component along the singular directions (`> range_tolerance`): the
+//!     law is used as is ("natural motion"): the end effector slows to zero at `det J = 0` while
+//!     the joints keep moving — **self-motion** at the singular instant — and with `a` held it
+//!     retraces after the crossing (the boundary fold-back of a 2R arm commanded outwards);
+//!   - the command lies in range J (within `range_tolerance`) and `cancel` is on: the common
+//!     zero φ of `det Ĵ = φ ψ` and `adj(Ĵ) û = φ ŵ` is cancelled, `q̇ = a_c b ŵ`,
+//!     `ẋ̂ = a_c b ψ û`, with `a_c` held: the arm moves **through** (or escapes) the singular set
+//!     with finite speed. φ and ψ come from the closed-form factors of the analysis
+//!     (`Classification::det_factors`: s2, c5, f1, f2 for a 3-1-2 arm) where they exist, from
+//!     the SVD (φ = sign(det)·Π σ̃_vanishing, ψ = Π σ̃_others) otherwise. ŵ is evaluated through
+//!     the SVD as `ψ J̃⁻¹ ẋ̃` (the same vector, numerically robust); a mode with σ̃ below
+//!     `singular_floor` is dropped (minimum-norm member of the 2-D solution set exactly at the
+//!     singular point).
+//!   - **boundary motion** when, moreover, the motion does not change the vanishing singular
+//!     value: `|∇σ̃_min · ŵ|/‖ŵ‖ < boundary_tolerance` (evaluated with the closed-form
+//!     Jacobian derivative).
+
+use nalgebra::{DVector, Matrix6, Matrix6xX};
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+use singularity::Svd;
+
+use crate::error::{at_least_one, non_negative, positive, positive_or_inf};
+use crate::jacobian_derivative::jacobian_directional;
+use crate::resolved_rate::{VelocityInput, VelocityMethod};
+use crate::solution::{Solution, Status};
+use crate::task::TaskSelection;
+use crate::ControllerError;
+
+/// Parameters of `kind = "sc_adjoint"`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScAdjointParams {
+    /// v_max of the metric T_u (m/s). Default 0.5 [STAND-IN].
+    pub v_max: f64,
+    /// ω_max of the metric T_u (rad/s). Default 2.0 [STAND-IN].
+    pub omega_max: f64,
+    /// η of T_u; `None` (default) = automatic: √2 for mixed translation+rotation commands, 1
+    /// for pure ones (seed 002).
+    pub eta: Option<f64>,
+    /// Joint-velocity norm bound q̇_max of the b rule (rad/s); `None` (default) = the smallest
+    /// joint velocity limit of the model.
+    pub qd_max: Option<f64>,
+    /// Vicinity: scaled σ̃_min below this. Default 0.035 [STAND-IN, = ε_i of math-spec §6.1].
+    pub vicinity: f64,
+    /// Exit the vicinity at `vicinity·hysteresis`. Default 1.2 [STAND-IN].
+    pub hysteresis: f64,
+    /// Cancel the common zero of det J and adj(J)u (escape/through motion). Default true.
+    pub cancel: bool,
+    /// Largest fraction of the (scaled) command along the vanishing singular directions for
+    /// which it counts as "in range J". Default 0.1 [STAND-IN].
+    pub range_tolerance: f64,
+    /// `|∇σ̃_min·ŵ|/‖ŵ‖` below this (1/rad) names the cancelled motion boundary motion.
+    /// Default 0.05 [STAND-IN].
+    pub boundary_tolerance: f64,
+    /// Natural motion whose end-effector speed ratio `b|det Ĵ|/v_r` is below this is reported
+    /// as self-motion. Default 0.1 [STAND-IN].
+    pub self_motion_ratio: f64,
+    /// σ̃ below which a mode counts as exactly zero. Default 1e-10.
+    pub singular_floor: f64,
+    /// Closed-loop gain K on the pose error (1/s). Default 20 [STAND-IN].
+    pub gain: f64,
+    /// Task rows (the task Jacobian must be square). Default `full`.
+    pub task: TaskSelection,
+}
+
+impl Default for ScAdjointParams {
+    fn default() -> Self {
+        ScAdjointParams {
+            v_max: 0.5,
+            omega_max: 2.0,
+            eta: None,
+            qd_max: None,
+            vicinity: 0.035,
+            hysteresis: 1.2,
+            cancel: true,
+            range_tolerance: 0.1,
+            boundary_tolerance: 0.05,
+            self_motion_ratio: 0.1,
+            singular_floor: 1e-10,
+            gain: 20.0,
+            task: TaskSelection::Full,
+        }
+    }
+}
+
+impl ScAdjointParams {
+    /// Validated constructor: `self` when every field is in range, else the error naming the
+    /// first offending field.
+    pub fn validated(self) -> Result<Self, ControllerError> {
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        positive("v_max", self.v_max)?;
+        positive("omega_max", self.omega_max)?;
+        if let Some(e) = self.eta {
+            positive("eta", e)?;
+        }
+        if let Some(q) = self.qd_max {
+            positive_or_inf("qd_max", q)?;
+        }
+        positive("vicinity", self.vicinity)?;
+        at_least_one("hysteresis", self.hysteresis)?;
+        non_negative("range_tolerance", self.range_tolerance)?;
+        non_negative("boundary_tolerance", self.boundary_tolerance)?;
+        non_negative("self_motion_ratio", self.self_motion_ratio)?;
+        non_negative("singular_floor", self.singular_floor)?;
+        non_negative("gain", self.gain)?;
+        Ok(())
+    }
+}
+
+/// Which form of the law a step used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ScBranch {
+    /// Outside the vicinity: `a = sign(det Ĵ)`.
+    #[default]
+    Regular,
+    /// Inside, uncancelled ("natural motion", a held).
+    Natural,
+    /// Inside, common zero cancelled (a_c held).
+    Cancelled,
+}
+
+/// Held signs and the vicinity flag.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ScState {
+    /// Inside the vicinity.
+    pub in_vicinity: bool,
+    /// Held sign of the adjugate form.
+    pub a: f64,
+    /// Held sign of the cancelled form, taken relative to the exact inverse: q̇ = a_c b ŵ with
+    /// ŵ = adj(Ĵ)û/φ has the direction `a_cancel · J̃⁻¹ẋ̃` (a_cancel = a_c·sign ψ), which does
+    /// not depend on how det J̃ is split into φψ (closed form or SVD).
+    pub a_cancel: f64,
+    /// Branch of the last step.
+    pub branch: ScBranch,
+}
+
+/// Inputs of the SC core (all in the scaled metric of the analysis, `J̃ = W J`).
+pub struct ScInput<'a> {
+    /// SVD of the square scaled task Jacobian J̃.
+    pub svd: &'a Svd,
+    /// Scaled reference `ẋ̃_r = W ẋ_r`.
+    pub xdot_scaled: &'a DVector<f64>,
+    /// Diagonal of `D = T_u W⁻¹` (so `ẋ̂ = D ẋ̃`, `Ĵ = D J̃`), one per task row.
+    pub hat_from_scaled: &'a [f64],
+    /// Closed-form split `det J̃ = φ ψ` (φ the vanishing factor), when known.
+    pub factors: Option<(f64, f64)>,
+    /// q̇_max of the b rule (rad/s).
+    pub qd_max: f64,
+    /// Signed det J̃ when known (e.g. det(W)·`report.det`); fixes the adjugate sign
+    /// det(Ũ)det(Ṽ) without an LU when it is clearly nonzero.
+    pub det_scaled: Option<f64>,
+}
+
+/// What the SC core did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ScOutput {
+    /// Branch used.
+    pub branch: ScBranch,
+    /// The scalar a·b (or a_c·b).
+    pub speed_scale: f64,
+    /// Signed vanishing factor φ (cancelled branch), else det J̃.
+    pub phi: f64,
+    /// det Ĵ.
+    pub det_hat: f64,
+    /// Achieved fraction of the commanded speed (1 = exact, 0 = end effector stopped).
+    pub speed_ratio: f64,
+    /// Fraction of the scaled command along the vanishing singular directions.
+    pub singular_fraction: f64,
+    /// The b rule was capped by q̇_max.
+    pub capped: bool,
+}
+
+fn sign_or(x: f64, fallback: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        fallback
+    }
+}
+
+/// det of an orthogonal k×k (k ≤ 6) matrix stored in a DMatrix (±1), by LU on a stack copy.
+fn orthogonal_det(m: &nalgebra::DMatrix<f64>) -> f64 {
+    let k = m.nrows().min(m.ncols()).min(6);
+    let mut a = Matrix6::identity();
+    for i in 0..k {
+        for j in 0..k {
+            a[(i, j)] = m[(i, j)];
+        }
+    }
+    sign_or(a.determinant(), 1.0)
+}
+
+/// The SC core: `(SVD of J̃, ẋ̃_r, metric, factors) => q̇`. Writes `qd` (n). Never allocates.
+pub fn solve(
+    input: &ScInput<'_>,
+    params: &ScAdjointParams,
+    state: &mut ScState,
+    qd: &mut DVector<f64>,
+) -> ScOutput {
+    let svd = input.svd;
+    let n = svd
+        .sigma
+        .len()
+        .min(qd.len())
+        .min(input.xdot_scaled.len())
+        .min(input.hat_from_scaled.len());
+    let mut out = ScOutput::default();
+    qd.fill(0.0);
+    let x = input.xdot_scaled;
+    let xnorm = x.rows(0, n).norm();
+    // metric: ẋ̂ = D ẋ̃, v_r = ‖ẋ̂‖
+    let mut vr2 = 0.0;
+    let mut det_d = 1.0;
+    for i in 0..n {
+        let d = input.hat_from_scaled[i];
+        vr2 += (d * x[i]) * (d * x[i]);
+        det_d *= d;
+    }
+    let vr = vr2.sqrt();
+    // determinant and adjugate weights from the SVD
+    let mut prod = 1.0;
+    for i in 0..n {
+        prod *= svd.sigma[i];
+    }
+    let s = match input.det_scaled {
+        Some(d) if d.is_finite() && prod > 0.0 && (d.abs() - prod).abs() <= 1e-6 * prod => {
+            sign_or(d, 1.0)
+        }
+        _ => orthogonal_det(&svd.u) * orthogonal_det(&svd.v),
+    };
+    let det = s * prod;
+    let det_hat = det_d * det;
+    out.det_hat = det_hat;
+    let smin = if n > 0 { svd.sigma[n - 1] } else { 0.0 };
+    // vicinity with hysteresis; the sign is refreshed outside
+    if state.in_vicinity {
+        if smin > params.vicinity * params.hysteresis {
+            state.in_vicinity = false;
+        }
+    } else if smin < params.vicinity {
+        state.in_vicinity = true;
+        state.a = sign_or(det, sign_or(state.a, 1.0));
+        state.branch = ScBranch::Regular;
+    }
+    if !state.in_vicinity {
+        state.a = sign_or(det, sign_or(state.a, 1.0));
+    }
+    if !(vr > 1e-300) || !(xnorm > 1e-300) || n == 0 {
+        out.branch = if state.in_vicinity {
+            ScBranch::Natural
+        } else {
+            ScBranch::Regular
+        };
+        out.speed_ratio = 1.0;
+        out.phi = det;
+        return out;
+    }
+    // command components along the singular vectors, vanishing set V
+    let mut c = [0.0f64; 6];
+    for i in 0..n {
+        let mut acc = 0.0;
+        for r in 0..n {
+            acc += svd.u[(r, i)] * x[r];
+        }
+        c[i] = acc;
+    }
+    let vanish_level = params.vicinity * params.hysteresis;
+    let mut in_v = [false; 6];
+    let mut sing2 = 0.0;
+    for i in 0..n {
+        in_v[i] = svd.sigma[i] < vanish_level || i == n - 1;
+        if in_v[i] {
+            sing2 += c[i] * c[i];
+        }
+    }
+    out.singular_fraction = sing2.sqrt() / xnorm;
+    let branch = if !state.in_vicinity {
+        ScBranch::Regular
+    } else if params.cancel && out.singular_fraction <= params.range_tolerance {
+        ScBranch::Cancelled
+    } else {
+        ScBranch::Natural
+    };
+    // φ, ψ of det J̃ = φ ψ
+    let (phi, psi) = match input.factors {
+        Some((p, q)) if (p * q - det).abs() <= 1e-6 * (1.0 + det.abs()) + 1e-12 => (p, q),
+        _ => {
+            let mut pv = 1.0;
+            let mut po = 1.0;
+            for i in 0..n {
+                if in_v[i] {
+                    pv *= svd.sigma[i];
+                } else {
+                    po *= svd.sigma[i];
+                }
+            }
+            (sign_or(det, 1.0) * pv, po)
+        }
+    };
+    // sign continuity between the two forms inside the vicinity: the natural form moves along
+    // a·sign(det)·J̃⁻¹ẋ̃, the cancelled one along a_cancel·J̃⁻¹ẋ̃
+    match (state.branch, branch) {
+        (ScBranch::Cancelled, ScBranch::Cancelled) => {}
+        (_, ScBranch::Cancelled) => {
+            state.a_cancel = state.a * sign_or(det, sign_or(state.a_cancel, 1.0))
+        }
+        (ScBranch::Cancelled, ScBranch::Natural) => state.a = state.a_cancel * sign_or(det, 1.0),
+        _ => {}
+    }
+    state.branch = branch;
+    out.branch = branch;
+    let q_max = input.qd_max;
+    match branch {
+        ScBranch::Regular | ScBranch::Natural => {
+            // adj(Ĵ) û = det(D) adj(J̃) ẋ̃ / v_r, adj(J̃) = s Ṽ diag(Π_{j≠i} σ̃_j) Ũᵀ
+            for i in 0..n {
+                let mut pi = 1.0;
+                for j in 0..n {
+                    if j != i {
+                        pi *= svd.sigma[j];
+                    }
+                }
+                let g = s * pi * c[i] * det_d / vr;
+                for r in 0..n {
+                    qd[r] += svd.v[(r, i)] * g;
+                }
+            }
+            let adj_norm = qd.rows(0, n).norm();
+            let b1 = if det_hat != 0.0 {
+                vr / det_hat.abs()
+            } else {
+                f64::INFINITY
+            };
+            let b2 = if adj_norm > 0.0 {
+                q_max / adj_norm
+            } else {
+                f64::INFINITY
+            };
+            let b = b1.min(b2);
+            let b = if b.is_finite() { b } else { 0.0 };
+            out.capped = b2 < b1;
+            let a = state.a;
+            for r in 0..n {
+                qd[r] *= a * b;
+            }
+            out.speed_scale = a * b;
+            out.speed_ratio = (b * det_hat.abs() / vr).min(1.0);
+            out.phi = det;
+        }
+        ScBranch::Cancelled => {
+            // ŵ = (det D / v_r) ψ J̃⁻¹ ẋ̃ (= adj(Ĵ) û / φ), modes below the floor dropped; its
+            // sign is carried by a_cancel (q̇ = a_c b ŵ = a_cancel b |ŵ|-direction)
+            let scale = det_d * psi.abs() / vr;
+            for i in 0..n {
+                let si = svd.sigma[i];
+                if si <= params.singular_floor {
+                    continue;
+                }
+                let g = scale * c[i] / si;
+                for r in 0..n {
+                    qd[r] += svd.v[(r, i)] * g;
+                }
+            }
+            let w_norm = qd.rows(0, n).norm();
+            let psi_hat = det_d * psi;
+            let b1 = if psi_hat != 0.0 {
+                vr / psi_hat.abs()
+            } else {
+                f64::INFINITY
+            };
+            let b2 = if w_norm > 0.0 {
+                q_max / w_norm
+            } else {
+                f64::INFINITY
+            };
+            let b = b1.min(b2);
+            let b = if b.is_finite() { b } else { 0.0 };
+            out.capped = b2 < b1;
+            let a = state.a_cancel;
+            for r in 0..n {
+                qd[r] *= a * b;
+            }
+            out.speed_scale = a * b;
+            out.speed_ratio = (b * psi_hat.abs() / vr).min(1.0);
+            out.phi = phi;
+        }
+    }
+    out
+}
+
+/// The `sc_adjoint` method (square task Jacobians only).
+#[derive(Debug, Clone)]
+pub struct ScAdjoint {
+    /// Parameters.
+    pub params: ScAdjointParams,
+    /// Held signs.
+    pub state: ScState,
+    qd_max: f64,
+    rotational: Vec<bool>,
+    hat: [f64; 6],
+    dj: Matrix6xX<f64>,
+    dir: DVector<f64>,
+}
+
+impl ScAdjoint {
+    /// Builds for `model`; fails unless the task Jacobian is square.
+    pub fn new(model: &RobotModel, params: ScAdjointParams) -> Result<Self, ControllerError> {
+        params.validate()?;
+        let m = params.task.task_space().dim();
+        let n = model.dof();
+        if m != n {
+            return Err(ControllerError::NotSquare {
+                method: "sc_adjoint",
+                rows: m,
+                dof: n,
+            });
+        }
+        let vmin = model
+            .joints()
+            .iter()
+            .map(|j| j.limits.velocity)
+            .fold(f64::INFINITY, f64::min);
+        let qd_max = params.qd_max.unwrap_or(vmin);
+        let qd_max = if qd_max.is_finite() { qd_max } else { 1e6 };
+        Ok(ScAdjoint {
+            params,
+            state: ScState::default(),
+            qd_max,
+            rotational: model
+                .joints()
+                .iter()
+                .map(|j| j.kind.is_rotational())
+                .collect(),
+            hat: [1.0; 6],
+            dj: Matrix6xX::zeros(n),
+            dir: DVector::zeros(n),
+        })
+    }
+}
+
+impl VelocityMethod for ScAdjoint {
+    const KIND: &'static str = "sc_adjoint";
+
+    fn gain(&self) -> f64 {
+        self.params.gain
+    }
+
+    fn reset(&mut self) {
+        self.state = ScState::default();
+    }
+
+    fn solve(&mut self, input: &VelocityInput<'_>, sol: &mut Solution) {
+        let map = input.map;
+        let m = map.dim();
+        let x = input.xdot_scaled;
+        // η: √2 for mixed commands, 1 for pure ones
+        let (mut lin, mut ang) = (0.0, 0.0);
+        for (i, &r) in map.rows().iter().enumerate() {
+            let v = x.get(i).copied().unwrap_or(0.0);
+            if r < 3 {
+                lin += v * v;
+            } else {
+                ang += v * v;
+            }
+        }
+        let tot = lin + ang;
+        let mixed = tot > 0.0 && lin > 1e-12 * tot && ang > 1e-12 * tot;
+        let eta = self
+            .params
+            .eta
+            .unwrap_or(if mixed { std::f64::consts::SQRT_2 } else { 1.0 });
+        for (i, &r) in map.rows().iter().enumerate() {
+            let t_u = if r < 3 {
+                1.0 / (eta * self.params.v_max)
+            } else {
+                1.0 / (eta * self.params.omega_max)
+            };
+            let w = map.weight(i, input.length);
+            if let Some(h) = self.hat.get_mut(i) {
+                *h = t_u / w;
+            }
+        }
+        // closed-form factors of det J (raw) → det J̃ = det(W) det J
+        let cls = &input.report.classification;
+        let mut det_w = 1.0;
+        for i in 0..m {
+            det_w *= map.weight(i, input.length);
+        }
+        let factors = closed_form_split(cls).map(|(phi, psi)| (phi, psi * det_w));
+        let sc_in = ScInput {
+            svd: &input.report.scaled,
+            xdot_scaled: x,
+            hat_from_scaled: self.hat.get(..m).unwrap_or(&[]),
+            factors,
+            qd_max: self.qd_max,
+            det_scaled: input.report.det.map(|d| d * det_w),
+        };
+        let out = solve(&sc_in, &self.params, &mut self.state, &mut sol.command);
+        let d = &mut sol.diagnostics;
+        d.phi = out.phi;
+        d.speed_scale = out.speed_scale;
+        d.filter = out.singular_fraction;
+        sol.status = match out.branch {
+            ScBranch::Regular => {
+                if out.capped {
+                    Status::Saturated
+                } else {
+                    Status::Tracking
+                }
+            }
+            ScBranch::Natural => {
+                if out.speed_ratio < self.params.self_motion_ratio {
+                    Status::SelfMotion
+                } else {
+                    Status::NearSingular
+                }
+            }
+            ScBranch::Cancelled => {
+                // rate of the smallest σ̃ along the motion direction
+                let qn = sol.command.norm();
+                let rate = if qn > 0.0 {
+                    for (o, v) in self.dir.iter_mut().zip(sol.command.iter()) {
+                        *o = v / qn;
+                    }
+                    jacobian_directional(
+                        &input.ctx.kin.jacobian,
+                        &input.ctx.kin.axis_world,
+                        &self.rotational,
+                        &self.dir,
+                        &mut self.dj,
+                    );
+                    smallest_sigma_rate(&input.report.scaled, &self.dj, map, input.length)
+                } else {
+                    0.0
+                };
+                if rate.abs() < self.params.boundary_tolerance {
+                    Status::BoundaryMotion
+                } else {
+                    Status::EscapeThrough
+                }
+            }
+        };
+        if out.capped && out.branch == ScBranch::Regular {
+            d.saturated = true;
+        }
+    }
+}
+
+/// `dσ̃_min = ũ_nᵀ (W dJ) ṽ_n` for a world-Jacobian derivative `dj` (6×n).
+pub fn smallest_sigma_rate(
+    svd: &Svd,
+    dj: &Matrix6xX<f64>,
+    map: &crate::task::TaskMap,
+    length: f64,
+) -> f64 {
+    let k = svd.sigma.len();
+    if k == 0 {
+        return 0.0;
+    }
+    let s = k - 1;
+    let n = dj.ncols().min(svd.v.nrows());
+    let mut acc = 0.0;
+    for (i, &r) in map.rows().iter().enumerate() {
+        if i >= svd.u.nrows() {
+            break;
+        }
+        let w = map.weight(i, length);
+        let mut row = 0.0;
+        for c in 0..n {
+            row += dj[(r, c)] * svd.v[(c, s)];
+        }
+        acc += svd.u[(i, s)] * w * row;
+    }
+    acc
+}
+
+/// `(classification) => (φ, ψ)` with `det J = φ ψ` from the closed-form factors: φ = product of
+/// the factors flagged near zero, ψ = product of the others. `None` without closed form or
+/// without a flagged factor.
+pub fn closed_form_split(cls: &singularity::Classification) -> Option<(f64, f64)> {
+    if cls.det_factors.iter().any(|f| f.is_none()) {
+        return None;
+    }
+    let mut phi = 1.0;
+    let mut psi = 1.0;
+    let mut any = false;
+    for (f, v) in cls.det_factors.iter().flatten() {
+        if cls.factors.iter().flatten().any(|g| g == f) {
+            phi *= v;
+            any = true;
+        } else {
+            psi *= v;
+        }
+    }
+    if any {
+        Some((phi, psi))
+    } else {
+        None
+    }
+}

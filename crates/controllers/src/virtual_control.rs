@@ -1,0 +1,269 @@
+//! Seed 001's virtual control (Mamunuzzaman–Mareczek 2023), math-spec §11:
+//! `q̇ = Ṽ S*⁻¹ ζ`, `S* = diag(σ̃_1 … σ̃_{n−r}, 1 … 1)`.
+//!
+//! `(σ̃, ũ, ṽ, ẋ̃_r) => q̇`: the modes with σ̃_i ≥ ε are decoupled single integrators
+//! `ż_i = ζ_i = ũ_iᵀ ẋ̃_r` (eq. 13); the r modes with σ̃_i < ε (and the n − m null directions of
+//! a redundant task) get σ replaced by 1, and their components of ζ are free inputs that drive
+//! internal (null) motion (eq. 14). With `null_input = "align"` they descend the alignment
+//! potential of math-spec §6.3 (`ζ_null = −k_null Ṽ_nullᵀ ∇V`), which turns the singular
+//! direction away from the commanded motion at a Type-1 singularity; with `"none"` they are 0
+//! (the degenerate components are simply removed).
+
+use nalgebra::{DVector, Vector6};
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{non_negative, positive};
+use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
+use crate::resolved_rate::{VelocityInput, VelocityMethod};
+use crate::solution::{Solution, Status};
+use crate::task::TaskSelection;
+use crate::ControllerError;
+
+/// What drives the null components of ζ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NullInput {
+    /// ζ_null = 0.
+    None,
+    /// ζ_null = −k_null Ṽ_nullᵀ ∇V (alignment potential).
+    #[default]
+    Align,
+}
+
+/// Parameters of `kind = "virtual_control"`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VirtualControlParams {
+    /// ε: modes with scaled σ̃_i < ε count as singular (rank n − r). Default 0.035
+    /// [STAND-IN, = ε_i of math-spec §6.1].
+    pub epsilon: f64,
+    /// A singular mode becomes regular again above `epsilon·hysteresis`. Default 1.2 [STAND-IN].
+    pub hysteresis: f64,
+    /// What drives the null components. Default `align`.
+    pub null_input: NullInput,
+    /// k_null (rad/s per unit of ∇V). Default 2 [STAND-IN].
+    pub null_gain: f64,
+    /// κ of the symmetry-breaking term added along the smallest mode's null direction
+    /// ([`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
+    pub symmetry_breaking: f64,
+    /// Closed-loop gain K (1/s). Default 20 [STAND-IN].
+    pub gain: f64,
+    /// Task rows. Default `full`.
+    pub task: TaskSelection,
+}
+
+impl Default for VirtualControlParams {
+    fn default() -> Self {
+        VirtualControlParams {
+            epsilon: 0.035,
+            hysteresis: 1.2,
+            null_input: NullInput::Align,
+            null_gain: 2.0,
+            symmetry_breaking: 1.0,
+            gain: 20.0,
+            task: TaskSelection::Full,
+        }
+    }
+}
+
+impl VirtualControlParams {
+    /// Validated constructor: `self` when every field is in range, else the error naming the
+    /// first offending field.
+    pub fn validated(self) -> Result<Self, ControllerError> {
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        positive("epsilon", self.epsilon)?;
+        crate::error::at_least_one("hysteresis", self.hysteresis)?;
+        non_negative("null_gain", self.null_gain)?;
+        non_negative("symmetry_breaking", self.symmetry_breaking)?;
+        non_negative("gain", self.gain)?;
+        Ok(())
+    }
+}
+
+/// `(SVD of J̃, ẋ̃, ζ_null) => q̇ = Ṽ S*⁻¹ ζ`: modes with σ̃_i < ε are singular;
+/// `zeta_null(i)` gives the free component of ζ for a singular/null mode i (column i of Ṽ).
+/// `zeta` (n) receives ζ. Returns r, the number of singular task modes.
+pub fn solve(
+    svd: &singularity::Svd,
+    xdot_scaled: &DVector<f64>,
+    epsilon: f64,
+    zeta_null: impl Fn(usize) -> f64,
+    zeta: &mut DVector<f64>,
+    qd: &mut DVector<f64>,
+) -> usize {
+    let rank = svd.sigma.iter().take_while(|s| **s >= epsilon).count();
+    solve_rank(svd, xdot_scaled, rank, zeta_null, zeta, qd)
+}
+
+/// `(SVD of J̃, ẋ̃, rank, ζ_null) => q̇ = Ṽ S*⁻¹ ζ` with the first `rank` modes regular
+/// (`ζ_i = ũ_iᵀ ẋ̃`) and the rest free (`ζ_i = zeta_null(i)`), through
+/// `singularity::decoupled_velocity`. `zeta` (n) receives ζ. Returns the number of singular
+/// task modes `min(m, n) − rank`.
+pub fn solve_rank(
+    svd: &singularity::Svd,
+    xdot_scaled: &DVector<f64>,
+    rank: usize,
+    zeta_null: impl Fn(usize) -> f64,
+    zeta: &mut DVector<f64>,
+    qd: &mut DVector<f64>,
+) -> usize {
+    let m = svd.u.nrows().min(xdot_scaled.len());
+    let k = svd.sigma.len();
+    let rank = rank.min(k);
+    for (i, z) in zeta.iter_mut().enumerate() {
+        *z = if i < rank {
+            let mut c = 0.0;
+            for row in 0..m {
+                c += svd.u[(row, i)] * xdot_scaled[row];
+            }
+            c
+        } else {
+            zeta_null(i)
+        };
+    }
+    singularity::decoupled_velocity(svd, rank, zeta, qd);
+    k - rank
+}
+
+/// The `virtual_control` method.
+#[derive(Debug, Clone)]
+pub struct VirtualControl {
+    /// Parameters.
+    pub params: VirtualControlParams,
+    rotational: Vec<bool>,
+    ws: PotentialWorkspace,
+    singular_prev: [bool; 6],
+    zeta: DVector<f64>,
+}
+
+impl VirtualControl {
+    /// Builds for `model`.
+    pub fn new(model: &RobotModel, params: VirtualControlParams) -> Result<Self, ControllerError> {
+        params.validate()?;
+        Ok(VirtualControl {
+            params,
+            rotational: model
+                .joints()
+                .iter()
+                .map(|j| j.kind.is_rotational())
+                .collect(),
+            ws: PotentialWorkspace::new(model.dof()),
+            singular_prev: [false; 6],
+            zeta: DVector::zeros(model.dof()),
+        })
+    }
+}
+
+impl VelocityMethod for VirtualControl {
+    const KIND: &'static str = "virtual_control";
+
+    fn gain(&self) -> f64 {
+        self.params.gain
+    }
+
+    fn reset(&mut self) {
+        self.singular_prev = [false; 6];
+    }
+
+    fn solve(&mut self, input: &VelocityInput<'_>, sol: &mut Solution) {
+        let svd = &input.report.scaled;
+        let eps = self.params.epsilon;
+        let m = input.map.dim();
+        let mut singular = [false; 6];
+        let mut any = false;
+        for i in 0..m.min(svd.sigma.len()) {
+            // hysteresis: a singular mode stays singular up to ε·h
+            let level = if self.singular_prev[i] {
+                eps * self.params.hysteresis
+            } else {
+                eps
+            };
+            singular[i] = svd.sigma[i] < level;
+            any |= singular[i];
+        }
+        self.singular_prev = singular;
+        let mut potential = 0.0;
+        let align =
+            self.params.null_input == NullInput::Align && any && self.params.null_gain > 0.0;
+        if align {
+            let x = input.xdot_scaled;
+            let nx = x.norm();
+            let mut d = Vector6::zeros();
+            if nx > 0.0 {
+                for i in 0..m.min(x.len()) {
+                    d[i] = x[i] / nx;
+                }
+            }
+            let kin = input.ctx.kin;
+            potential = alignment_potential(
+                &kin.jacobian,
+                &kin.axis_world,
+                &self.rotational,
+                input.map,
+                input.length,
+                svd,
+                &singular,
+                &d,
+                &mut self.ws,
+            );
+        } else {
+            self.ws.gradient.fill(0.0);
+        }
+        let grad = &self.ws.gradient;
+        let k_null = self.params.null_gain;
+        // symmetry breaking along the smallest task mode's null direction
+        let last = m.min(svd.sigma.len()).saturating_sub(1);
+        let kick = if align
+            && singular[last]
+            && self.params.symmetry_breaking > 0.0
+            && last < svd.v.ncols()
+        {
+            symmetry_breaking(
+                grad,
+                svd.v.column(last),
+                potential,
+                self.params.symmetry_breaking,
+            )
+        } else {
+            0.0
+        };
+        // the singular modes are a suffix of the sorted spectrum: rank = leading regular modes
+        let rank = singular.iter().take(m.min(svd.sigma.len())).take_while(|s| !**s).count();
+        let r = solve_rank(
+            svd,
+            input.xdot_scaled,
+            rank,
+            |i| {
+                if !align {
+                    return 0.0;
+                }
+                let mut c = 0.0;
+                for row in 0..grad.len().min(svd.v.nrows()) {
+                    c += svd.v[(row, i)] * grad[row];
+                }
+                if i == last {
+                    c += kick;
+                }
+                -k_null * c
+            },
+            &mut self.zeta,
+            &mut sol.command,
+        );
+        sol.status = if r == 0 {
+            Status::Tracking
+        } else if align && potential > 1e-9 {
+            Status::SelfMotion
+        } else {
+            Status::NearSingular
+        };
+        sol.diagnostics.task_rank = m.saturating_sub(r);
+        sol.diagnostics.potential = potential;
+        sol.diagnostics.filter = eps;
+    }
+}

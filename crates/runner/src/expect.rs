@@ -1,0 +1,133 @@
+//! Scenario expectations, checked after the runs: each failure is one line naming the claim.
+
+use crate::run::RunOutput;
+use crate::scenario::Scenario;
+
+/// Returns the failed expectations (empty when all hold). `runs` are (label, output).
+pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<String> {
+    let e = &s.expect;
+    let mut fails = Vec::new();
+    let get = |label: &str| runs.iter().find(|(l, _)| l == label).map(|(_, r)| *r);
+    for (label, r) in runs {
+        let sm = &r.summary;
+        if e.no_nan && sm.nan_count > 0 {
+            fails.push(format!(
+                "{label}: {} non-finite values (final status {})",
+                sm.nan_count, sm.final_status
+            ));
+        }
+        if let Some(max) = e.max_rms_position_error {
+            if !(sm.rms_position_error <= max) {
+                fails.push(format!(
+                    "{label}: RMS position error {:.6} m > max_rms_position_error {max} m",
+                    sm.rms_position_error
+                ));
+            }
+        }
+        if let Some(max) = e.max_rms_position_error_by.get(label) {
+            if !(sm.rms_position_error <= *max) {
+                fails.push(format!(
+                    "{label}: RMS position error {:.6} m > {max} m",
+                    sm.rms_position_error
+                ));
+            }
+        }
+        let band_applies = e.contact_labels.is_empty() || e.contact_labels.contains(label);
+        if let (Some([lo, hi]), true) = (e.contact_force_band, band_applies) {
+            // after the first contact has settled (skip 10 % of the run)
+            let skip = r.contact_force.len() / 10;
+            let tail = &r.contact_force[skip.min(r.contact_force.len())..];
+            let out = tail.iter().filter(|f| **f < lo || **f > hi).count();
+            let inside = if tail.is_empty() {
+                0.0
+            } else {
+                1.0 - out as f64 / tail.len() as f64
+            };
+            if !(inside >= e.contact_in_band_fraction) {
+                fails.push(format!(
+                    "{label}: summed contact force in [{lo}, {hi}] N in only {:.0} % of {} steps (need {:.0} %)",
+                    inside * 100.0,
+                    tail.len(),
+                    e.contact_in_band_fraction * 100.0
+                ));
+            }
+        }
+    }
+    for w in e.ranking.windows(2) {
+        if let (Some(a), Some(b)) = (get(&w[0]), get(&w[1])) {
+            if !(a.summary.rms_position_error < b.summary.rms_position_error) {
+                fails.push(format!(
+                    "ranking: {} ({:.6} m) is not below {} ({:.6} m)",
+                    w[0], a.summary.rms_position_error, w[1], b.summary.rms_position_error
+                ));
+            }
+        }
+    }
+    for [a, b] in &e.smaller_exit_error {
+        if let (Some(ra), Some(rb)) = (get(a), get(b)) {
+            // both errors at the moment a leaves its handling mode (+20 ms), as in seed 000's
+            // comparison with and without null-space motion
+            match first_exit_index(&ra.trace, 0.02) {
+                None => fails.push(format!(
+                    "exit error: {a} never left a singularity-handling mode"
+                )),
+                Some(i) => {
+                    let norm = |e: &[f64; 3]| (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+                    let ea = ra.trace.position_error.get(i).map(norm).unwrap_or(f64::NAN);
+                    let eb = rb.trace.position_error.get(i).map(norm).unwrap_or(f64::NAN);
+                    if !(ea < eb) {
+                        let t = ra.trace.t.get(i).copied().unwrap_or(f64::NAN);
+                        fails.push(format!("exit error at t = {t:.3} s: {a} ({ea:.6} m) is not below {b} ({eb:.6} m)"));
+                    }
+                }
+            }
+        }
+    }
+    for (label, joint, value) in &e.crosses {
+        if let Some(r) = get(label) {
+            let series = joint.checked_sub(1).and_then(|j| r.trace.q.get(j));
+            let crossed = series
+                .is_some_and(|qs| qs.iter().any(|q| *q < *value) && qs.iter().any(|q| *q > *value));
+            if !crossed {
+                fails.push(format!(
+                    "{label}: joint {joint} never passed through {value}"
+                ));
+            }
+        }
+    }
+    for [label, status] in &e.must_see {
+        if let Some(r) = get(label) {
+            let seen = r.summary.final_status == *status
+                || r.summary
+                    .mode_changes
+                    .iter()
+                    .any(|m| m.to == *status || m.from == *status);
+            if !seen {
+                fails.push(format!("{label}: never reported status {status}"));
+            }
+        }
+    }
+    for label in &e.must_handle {
+        if let Some(r) = get(label) {
+            if !r.trace.handling.iter().any(|h| *h) && r.summary.mode_changes.is_empty() {
+                fails.push(format!(
+                    "{label}: never entered a singularity-handling mode"
+                ));
+            }
+        }
+    }
+    fails
+}
+
+/// Index of the step `delay` seconds after the first exit from a handling mode.
+fn first_exit_index(trace: &crate::trace::Trace, delay: f64) -> Option<usize> {
+    let exit = (1..trace.handling.len()).find(|&i| trace.handling[i - 1] && !trace.handling[i])?;
+    let t = trace.t[exit] + delay;
+    Some(
+        trace
+            .t
+            .iter()
+            .position(|&x| x >= t)
+            .unwrap_or(trace.t.len() - 1),
+    )
+}

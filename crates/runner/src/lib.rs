@@ -1,0 +1,72 @@
+//! Scenarios and the closed loop that runs them, plus reports and singularity maps.
+//!
+//! One control step, in order (each a named stage of another crate):
+//! `env.read_state` (q, q̇) → `kinematics::update_kinematics` (poses, J, J̇q̇) →
+//! `singularity::analyze` (σ, U, V, classification) → `Controller::step` (command, status) →
+//! `env.apply` → `env.step` → `Recorder::record` (observes only).
+#![warn(missing_docs)]
+
+mod compare;
+mod expect;
+mod ik;
+mod map;
+mod quickbench;
+mod report;
+mod run;
+mod scenario;
+mod trace;
+
+pub use compare::{compare, CompareOutput};
+pub use expect::check_expectations;
+pub use ik::solve_ik;
+pub use map::{write_map, MapMeasure, MapRequest, MapStats};
+pub use quickbench::{quick_bench, BenchLine};
+pub use report::{markdown_table, write_report, ReportRun};
+pub use run::{
+    check_buildable, exit_errors, is_handling, obstacles_urdf, prepare, recording_path, run_one,
+    Prepared, RunOptions, RunOutput,
+};
+pub use scenario::{
+    Engine, Expectations, ObstacleSpec, RecordingSpec, RobotSpec, Scenario, ShapeSpec, SimSpec,
+    TaskKind, SCENARIO_VERSION,
+};
+pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
+
+/// Everything that can stop a scenario before or during a run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunnerError {
+    /// The scenario file is unreadable or invalid (the message names the field).
+    #[error("{file}: {message}")]
+    Scenario {
+        /// File.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A command-line or request field is invalid.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// Field or argument.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The robot does not load.
+    #[error(transparent)]
+    Model(#[from] robot_model::ModelError),
+    /// The simulator failed.
+    #[error("simulator: {0}")]
+    Sim(#[from] sim::SimError),
+    /// The recording failed.
+    #[error("recording: {0}")]
+    Record(#[from] record::RecordError),
+    /// An output file could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Output {
+        /// Path.
+        path: String,
+        /// OS or encoder message.
+        message: String,
+    },
+}

@@ -1,0 +1,159 @@
+//! `singular bench`: a quick in-process benchmark of every stage of one control step (a few
+//! seconds). Criterion (`cargo bench`) is the trustworthy measurement; this is for a user's own
+//! machine at a glance.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use controllers::{ControllerSpec, StepContext};
+use kinematics::{
+    bias_acceleration, coriolis_and_gravity, forward_kinematics, mass_matrix, rnea, tip_jacobian,
+    update_kinematics, DynamicsData, KinematicsData,
+};
+use nalgebra::DVector;
+use robot_model::{RobotModel, UrdfSource};
+use serde::Serialize;
+use singularity::{analyze, AnalysisParams, SingularityData};
+
+use crate::RunnerError;
+
+/// One measured stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchLine {
+    /// Stage name.
+    pub stage: String,
+    /// Median time per call (ns) over the batches.
+    pub median_ns: f64,
+    /// Calls measured.
+    pub iterations: u64,
+}
+
+fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine {
+    // calibrate a batch of ~2 ms
+    let mut batch = 1u64;
+    loop {
+        let t = Instant::now();
+        for _ in 0..batch {
+            f();
+        }
+        if t.elapsed().as_secs_f64() > 2e-3 || batch > 1 << 24 {
+            break;
+        }
+        batch *= 2;
+    }
+    let batches = ((budget_s / 2e-3) as usize).clamp(5, 200);
+    let mut per: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..batch {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e9 / batch as f64
+        })
+        .collect();
+    per.sort_by(|a, b| a.total_cmp(b));
+    BenchLine {
+        stage: stage.to_string(),
+        median_ns: per[per.len() / 2],
+        iterations: batch * batches as u64,
+    }
+}
+
+/// Measures every stage on `urdf` (the NTU arm in the CLI). `budget_s` per stage.
+pub fn quick_bench(
+    urdf: &UrdfSource,
+    model: &RobotModel,
+    budget_s: f64,
+) -> Result<Vec<BenchLine>, RunnerError> {
+    let n = model.dof();
+    let q = DVector::from_iterator(n, (0..n).map(|i| 0.3 + 0.1 * i as f64).map(|x| -x));
+    let qd = DVector::from_element(n, 0.3);
+    let mut kin = KinematicsData::new(model);
+    let mut dy = DynamicsData::new(model);
+    let mut out = Vec::new();
+    out.push(time("fk_jacobian", budget_s, || {
+        forward_kinematics(model, &mut kin, black_box(&q));
+        tip_jacobian(model, &mut kin);
+    }));
+    out.push(time("bias_acceleration", budget_s, || {
+        bias_acceleration(model, &mut kin, black_box(&qd))
+    }));
+    out.push(time("mass_matrix", budget_s, || {
+        mass_matrix(model, &kin, &mut dy)
+    }));
+    out.push(time("rnea", budget_s, || {
+        rnea(model, &kin, &mut dy, black_box(&qd), black_box(&qd), true)
+    }));
+    out.push(time("coriolis_and_gravity", budget_s, || {
+        coriolis_and_gravity(model, &kin, &mut dy, black_box(&qd))
+    }));
+    let params = AnalysisParams::for_model(model);
+    let mut sdata = SingularityData::new(model, singularity::TaskSpace::full());
+    update_kinematics(model, &mut kin, &q, &qd);
+    out.push(time("singularity_analysis", budget_s, || {
+        analyze(model, &kin, &params, &mut sdata)
+    }));
+    let goal_spec: controllers::GoalSpec =
+        toml::from_str("kind = \"hold\"").map_err(|e| RunnerError::Invalid {
+            field: "bench goal".into(),
+            message: e.to_string(),
+        })?;
+    let goal = goal_spec
+        .build(model, &kin.world_from_tip)
+        .map_err(|e| RunnerError::Invalid {
+            field: "bench goal".into(),
+            message: e.to_string(),
+        })?;
+    for kind in [
+        "pinv",
+        "dls",
+        "dls_variable",
+        "sr_inverse",
+        "dls_selective",
+        "svf",
+        "sc_adjoint",
+        "virtual_control",
+        "osc",
+        "osc_dls",
+        "osc_svf",
+        "osc_type2",
+    ] {
+        let spec: ControllerSpec = match toml::from_str(&format!("kind = \"{kind}\"")) {
+            Ok(s) => s,
+            Err(_) => continue,
+        };
+        let Ok(mut ctrl) = spec.build(model) else {
+            continue;
+        };
+        let mut t = 0.0;
+        out.push(time(
+            &format!("step/{kind} (controller only)"),
+            budget_s,
+            || {
+                let ctx = StepContext {
+                    model,
+                    kin: &kin,
+                    analysis: &sdata,
+                    analysis_params: &params,
+                    goal: &goal,
+                    t,
+                    dt: 1e-3,
+                };
+                black_box(ctrl.step(&ctx));
+                t += 1e-3;
+            },
+        ));
+    }
+    // engines
+    let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions { dt: 1e-3 })?;
+    sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
+    out.push(time("ideal_step (RK4)", budget_s, || {
+        let _ = sim::Environment::step(&mut ideal);
+    }));
+    let mut rapier = sim::RapierEnv::new(&urdf.robot, model, &sim::RapierOptions::default())?;
+    sim::Environment::set_state(&mut rapier, &q, &DVector::zeros(n))?;
+    out.push(time("rapier_step (free)", budget_s, || {
+        let _ = sim::Environment::step(&mut rapier);
+    }));
+    Ok(out)
+}

@@ -1,0 +1,620 @@
+//! The closed loop of one scenario under one controller:
+//! sense → kinematics → analysis → control → actuate → step → record.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use controllers::{CommandKind, Controller, ModeTracker, StepContext, Trajectory};
+use kinematics::{update_kinematics, world_from_link, KinematicsData};
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use record::{
+    ContactSample, FrameEdge, HealthCounters, LogLevel, McapOptions, McapRecorder, RecordRate,
+    Recorder, RecordingHeader, Sample, SingularitySample, TrackingError,
+};
+use robot_model::{ModelOptions, RobotModel, UrdfSource};
+use singularity::{analyze, AnalysisParams, Region, SingularityData};
+
+use crate::scenario::{Engine, Scenario, ShapeSpec};
+use crate::trace::{ModeChange, SummaryAccumulator, Trace};
+use crate::RunnerError;
+
+/// Options of one run.
+pub struct RunOptions<'a> {
+    /// Where to write the MCAP (None: no recording).
+    pub out: Option<PathBuf>,
+    /// Set to stop the run cleanly (SIGINT/SIGTERM); the recording is finished.
+    pub interrupt: Option<&'a AtomicBool>,
+    /// Called every ~1 % of the run with the fraction done.
+    pub progress: Option<&'a (dyn Fn(f64) + Sync)>,
+    /// Keep the per-step trace (for plots); off saves memory on long runs.
+    pub keep_trace: bool,
+}
+
+impl Default for RunOptions<'_> {
+    fn default() -> Self {
+        RunOptions {
+            out: None,
+            interrupt: None,
+            progress: None,
+            keep_trace: true,
+        }
+    }
+}
+
+/// The result of one run.
+pub struct RunOutput {
+    /// Metrics.
+    pub summary: crate::trace::RunSummary,
+    /// Per-step trace (empty when not kept).
+    pub trace: Trace,
+    /// The recording written, if any.
+    pub recording: Option<PathBuf>,
+    /// Summed contact normal force per step (N), for contact expectations.
+    pub contact_force: Vec<f64>,
+}
+
+/// Everything built once for a scenario: the parsed URDF and the model.
+pub struct Prepared {
+    /// The parsed URDF.
+    pub urdf: UrdfSource,
+    /// The model.
+    pub model: RobotModel,
+    /// Initial q.
+    pub q0: DVector<f64>,
+}
+
+/// Parses the URDF once and builds the model and the initial state.
+pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
+    let urdf = UrdfSource::from_file(s.urdf_path())?;
+    let model = urdf.compile(&ModelOptions {
+        tip: s.robot.tip.clone(),
+    })?;
+    let n = model.dof();
+    let q0 = match (&s.sim.initial_q, &s.sim.initial_q_deg) {
+        (Some(q), _) => q.clone(),
+        (None, Some(d)) => d.iter().map(|x| x.to_radians()).collect(),
+        (None, None) => vec![0.0; n],
+    };
+    if q0.len() != n {
+        return Err(RunnerError::Scenario {
+            file: s.source.display().to_string(),
+            message: format!(
+                "sim.initial_q: expected {n} values (one per joint of {}), got {}",
+                model.name(),
+                q0.len()
+            ),
+        });
+    }
+    let mut q0 = DVector::from_vec(q0);
+    if s.sim.start_on_goal {
+        let mut kin = KinematicsData::new(&model);
+        update_kinematics(&model, &mut kin, &q0, &DVector::zeros(n));
+        let goal = s
+            .goal
+            .build(&model, &kin.world_from_tip)
+            .map_err(|e| ctrl_err(s, "goal", e))?;
+        let r = goal.sample(0.0);
+        let target = Isometry3::from_parts(
+            Translation3::from(r.position),
+            UnitQuaternion::from_rotation_matrix(&r.rotation),
+        );
+        let (q, residual) =
+            crate::ik::solve_ik_multistart(&model, &target, &q0, s.robot.task.task_space().rows);
+        if !(residual < 1e-6) {
+            return Err(RunnerError::Scenario {
+                file: s.source.display().to_string(),
+                message: format!("sim.start_on_goal: inverse kinematics from the initial q did not reach the goal's start pose (residual {residual:.3e})"),
+            });
+        }
+        q0 = q;
+    }
+    Ok(Prepared { urdf, model, q0 })
+}
+
+/// Checks that the robot loads and every controller and the goal build (for `validate`).
+pub fn check_buildable(s: &Scenario) -> Result<(), RunnerError> {
+    let p = prepare(s)?;
+    let mut kin = KinematicsData::new(&p.model);
+    update_kinematics(&p.model, &mut kin, &p.q0, &DVector::zeros(p.model.dof()));
+    s.goal
+        .build(&p.model, &kin.world_from_tip)
+        .map_err(|e| ctrl_err(s, "goal", e))?;
+    for (label, spec) in &s.controllers {
+        spec.build(&p.model)
+            .map_err(|e| ctrl_err(s, &format!("controllers.{label}"), e))?;
+    }
+    if s.sim.engine == Engine::Ideal && !s.obstacles.is_empty() {
+        return Err(RunnerError::Scenario {
+            file: s.source.display().to_string(),
+            message: "obstacles: the ideal engine has no contacts; use engine = \"rapier\"".into(),
+        });
+    }
+    Ok(())
+}
+
+fn ctrl_err(s: &Scenario, field: &str, e: impl std::fmt::Display) -> RunnerError {
+    RunnerError::Scenario {
+        file: s.source.display().to_string(),
+        message: format!("{field}: {e}"),
+    }
+}
+
+fn obstacle_pose(position: &[f64; 3], rpy_deg: &[f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(position[0], position[1], position[2]),
+        UnitQuaternion::from_euler_angles(
+            rpy_deg[0].to_radians(),
+            rpy_deg[1].to_radians(),
+            rpy_deg[2].to_radians(),
+        ),
+    )
+}
+
+/// A URDF of the static obstacles (one fixed link each), so both viewers draw them.
+pub fn obstacles_urdf(s: &Scenario) -> Option<String> {
+    if s.obstacles.is_empty() {
+        return None;
+    }
+    let mut u =
+        String::from("<?xml version=\"1.0\"?>\n<robot name=\"env\">\n  <link name=\"world\"/>\n");
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let geom = match &o.shape {
+            ShapeSpec::Box { half_extents: h } => format!(
+                "<box size=\"{} {} {}\"/>",
+                2.0 * h[0],
+                2.0 * h[1],
+                2.0 * h[2]
+            ),
+            ShapeSpec::Cylinder {
+                radius,
+                half_height,
+            } => format!(
+                "<cylinder radius=\"{radius}\" length=\"{}\"/>",
+                2.0 * half_height
+            ),
+            ShapeSpec::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
+        };
+        let p = o.position;
+        let r = o.rpy_deg.map(f64::to_radians);
+        u += &format!(
+            "  <link name=\"env_{i}\"><visual><geometry>{geom}</geometry><material name=\"env\"><color rgba=\"0.6 0.5 0.4 1\"/></material></visual><collision><geometry>{geom}</geometry></collision></link>\n  <joint name=\"env_joint_{i}\" type=\"fixed\"><parent link=\"world\"/><child link=\"env_{i}\"/><origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/></joint>\n",
+            p[0], p[1], p[2], r[0], r[1], r[2]
+        );
+    }
+    u += "</robot>\n";
+    Some(u)
+}
+
+fn build_env(s: &Scenario, p: &Prepared) -> Result<Box<dyn sim::Environment>, RunnerError> {
+    let zeros = DVector::zeros(p.model.dof());
+    let mut env: Box<dyn sim::Environment> = match s.sim.engine {
+        Engine::Ideal => Box::new(sim::IdealEnv::new(
+            &p.model,
+            &sim::IdealOptions { dt: s.sim.dt },
+        )?),
+        Engine::Rapier => {
+            let opts = sim::RapierOptions {
+                dt: s.sim.dt,
+                ..Default::default()
+            };
+            let mut env = sim::RapierEnv::new(&p.urdf.robot, &p.model, &opts)?;
+            for o in &s.obstacles {
+                let shape = match &o.shape {
+                    ShapeSpec::Box { half_extents: h } => sim::Shape::Box {
+                        half_extents: Vector3::new(h[0], h[1], h[2]),
+                    },
+                    ShapeSpec::Cylinder {
+                        radius,
+                        half_height,
+                    } => sim::Shape::Cylinder {
+                        radius: *radius,
+                        half_height: *half_height,
+                    },
+                    ShapeSpec::Sphere { radius } => sim::Shape::Sphere { radius: *radius },
+                };
+                env.add_obstacle(&sim::Obstacle {
+                    shape,
+                    pose: obstacle_pose(&o.position, &o.rpy_deg),
+                    friction: o.friction,
+                })?;
+            }
+            Box::new(env)
+        }
+    };
+    env.set_state(&p.q0, &zeros)?;
+    Ok(env)
+}
+
+fn header(
+    s: &Scenario,
+    p: &Prepared,
+    label: &str,
+    spec: &controllers::ControllerSpec,
+    m: usize,
+) -> (RecordingHeader, Vec<Isometry3<f64>>) {
+    let links = p.model.links();
+    let mut frames: Vec<FrameEdge> = links
+        .windows(2)
+        .map(|w| FrameEdge::new(&w[0].name, &w[1].name))
+        .collect();
+    let mut fixed = Vec::new();
+    for (i, o) in s.obstacles.iter().enumerate() {
+        frames.push(FrameEdge::new("world", &format!("env_{i}")));
+        fixed.push(obstacle_pose(&o.position, &o.rpy_deg));
+    }
+    let h = RecordingHeader {
+        urdf_text: p.urdf.text.clone(),
+        env_urdf_text: obstacles_urdf(s),
+        joint_names: p.model.joint_names().map(str::to_string).collect(),
+        link_names: links.iter().map(|l| l.name.clone()).collect(),
+        frames,
+        singular_value_count: m,
+        scenario_text: s.text.clone(),
+        controller: label.to_string(),
+        controller_params_json: serde_json::to_string(spec).unwrap_or_else(|_| "{}".into()),
+        program_version: format!("singular {}", env!("CARGO_PKG_VERSION")),
+        ..Default::default()
+    };
+    (h, fixed)
+}
+
+/// Runs scenario `s` under the controller labelled `label`.
+pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOutput, RunnerError> {
+    let spec = s
+        .controllers
+        .get(label)
+        .ok_or_else(|| RunnerError::Invalid {
+            field: "--controller".into(),
+            message: format!(
+                "unknown controller \"{label}\" in {} (labels: {})",
+                s.source.display(),
+                s.labels().join(", ")
+            ),
+        })?;
+    let p = prepare(s)?;
+    let model = &p.model;
+    let n = model.dof();
+    let mut ctrl: Box<dyn Controller> = spec
+        .build(model)
+        .map_err(|e| ctrl_err(s, &format!("controllers.{label}"), e))?;
+    let task = ctrl.task();
+    let mut env = build_env(s, &p)?;
+
+    // buffers, sized once
+    let mut q = DVector::zeros(n);
+    let mut qd = DVector::zeros(n);
+    let mut kin = KinematicsData::new(model);
+    let mut sdata = SingularityData::new(model, task);
+    let params = AnalysisParams::for_model(model);
+    env.read_state(&mut q, &mut qd);
+    update_kinematics(model, &mut kin, &q, &qd);
+    let goal = s
+        .goal
+        .build(model, &kin.world_from_tip)
+        .map_err(|e| ctrl_err(s, "goal", e))?;
+    let m = task.dim().min(n);
+    let steps = s.steps();
+    let mut trace = if opts.keep_trace {
+        Trace::with_capacity(steps, n)
+    } else {
+        Trace::default()
+    };
+    let mut contact_force = Vec::with_capacity(if s.obstacles.is_empty() { 0 } else { steps });
+    let mut acc = SummaryAccumulator::new(label);
+    let mut modes = ModeTracker::default();
+    let mut link_poses = vec![Isometry3::identity(); model.links().len()];
+    let (hdr, fixed_frames) = header(s, &p, label, spec, m);
+    let mut frame_tf: Vec<Isometry3<f64>> = vec![Isometry3::identity(); hdr.frames.len()];
+    let mut contact_samples: Vec<ContactSample> = Vec::with_capacity(64);
+    let mut sigma_raw = vec![0.0; m];
+    let mut sigma_scaled = vec![0.0; m];
+    let mut health = HealthCounters::default();
+    let mut handling_since: Option<f64> = None;
+
+    // recorder
+    let mut recorder: Box<dyn Recorder> = match &opts.out {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|e| RunnerError::Output {
+                    path: dir.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            }
+            let rate = match s.recording.as_ref().and_then(|r| r.rate_hz) {
+                Some(hz) => RecordRate::Hz(hz),
+                None => RecordRate::EveryStep,
+            };
+            Box::new(McapRecorder::create(
+                path,
+                McapOptions {
+                    rate,
+                    ..Default::default()
+                },
+            )?)
+        }
+        None => Box::new(()),
+    };
+    recorder.begin(&hdr)?;
+
+    let started = Instant::now();
+    let dt = s.sim.dt;
+    let mut last_progress = 0usize;
+    let mut final_status = String::from("not_started");
+    let mut stop_error: Option<RunnerError> = None;
+    for k in 0..steps {
+        if opts.interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            acc.summary.interrupted = true;
+            break;
+        }
+        let t = k as f64 * dt;
+        // sense
+        env.read_state(&mut q, &mut qd);
+        if q.iter().chain(qd.iter()).any(|x| !x.is_finite()) {
+            acc.summary.nan_count += 1;
+            final_status = "non_finite_state".into();
+            break;
+        }
+        for (j, joint) in model.joints().iter().enumerate() {
+            let l = &joint.limits;
+            if q[j] < l.lower - 1e-3 || q[j] > l.upper + 1e-3 || qd[j].abs() > l.velocity * 1.001 {
+                acc.summary.limit_violations += 1;
+                break;
+            }
+        }
+        // kinematics, analysis
+        update_kinematics(model, &mut kin, &q, &qd);
+        analyze(model, &kin, &params, &mut sdata);
+        // control
+        let ctx = StepContext {
+            model,
+            kin: &kin,
+            analysis: &sdata,
+            analysis_params: &params,
+            goal: &goal,
+            t,
+            dt,
+        };
+        let sol = ctrl.step(&ctx);
+        if sol.command.iter().any(|x| !x.is_finite()) {
+            acc.summary.nan_count += 1;
+            final_status = "non_finite_command".into();
+            break;
+        }
+        let status = sol.status;
+        if sol.diagnostics.saturated {
+            health.saturations += 1;
+        }
+        if let Some(tr) = modes.update(status) {
+            let from = tr.from.map_or("start", |f| f.name());
+            if tr.from.is_some() {
+                acc.summary.mode_changes.push(ModeChange {
+                    t,
+                    from: from.to_string(),
+                    to: tr.to.name().to_string(),
+                });
+                let _ = recorder.log(
+                    t,
+                    LogLevel::Info,
+                    &format!("{label}: {from} -> {}", tr.to.name()),
+                );
+            }
+        }
+        let handling = is_handling(status);
+        // exit error of each handling window, measured 20 ms after leaving it
+        match (handling, handling_since) {
+            (true, None) => handling_since = Some(t),
+            (false, Some(_)) => handling_since = None,
+            _ => {}
+        }
+        // actuate
+        let command = match sol.kind {
+            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
+            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
+        };
+        let act = env.apply(command)?;
+        if act.clamped > 0 {
+            acc.summary.limit_violations += 1;
+            health.saturations += 1;
+        }
+        for (j, c) in sol.command.iter().enumerate() {
+            match sol.kind {
+                CommandKind::JointTorque => {
+                    acc.summary.max_torque = acc
+                        .summary
+                        .max_torque
+                        .max(c.abs().min(model.joints()[j].limits.effort))
+                }
+                CommandKind::JointVelocity => {}
+            }
+        }
+        for v in qd.iter() {
+            acc.summary.max_joint_velocity = acc.summary.max_joint_velocity.max(v.abs());
+        }
+        // errors (world frame)
+        let reference = goal.sample(t);
+        let pe = reference.position - kin.world_from_tip.translation.vector;
+        let oe = controllers::orientation_error(
+            &kin.world_from_tip.rotation.to_rotation_matrix(),
+            &reference.rotation,
+        );
+        let r = &sdata.report;
+        let in_region = r.classification.region != Region::Regular;
+        acc.add(pe.norm(), oe.norm(), r.sigma_min_scaled, in_region, dt);
+        if opts.keep_trace {
+            trace.t.push(t);
+            trace.position_error.push([pe.x, pe.y, pe.z]);
+            trace.orientation_error.push([oe.x, oe.y, oe.z]);
+            trace.sigma_min_scaled.push(r.sigma_min_scaled);
+            for (j, qj) in trace.q.iter_mut().enumerate() {
+                qj.push(q[j]);
+            }
+            for (j, e) in trace.effort.iter_mut().enumerate() {
+                e.push(sol.command.get(j).copied().unwrap_or(0.0));
+            }
+            trace.in_singular_region.push(in_region);
+            trace.handling.push(handling);
+        }
+        final_status = status.name().to_string();
+        // physics step
+        if let Err(e) = env.step() {
+            acc.summary.nan_count += 1;
+            final_status = "engine_error".into();
+            stop_error = Some(e.into());
+            break;
+        }
+        // record (after the step, observing only)
+        let mut force_sum = 0.0;
+        contact_samples.clear();
+        for c in env.contacts() {
+            if let Some(link) = c.link() {
+                force_sum += c.force;
+                if contact_samples.len() < contact_samples.capacity() {
+                    contact_samples.push(ContactSample {
+                        link: link.index(),
+                        point_world: c.point_world,
+                        normal_world: c.normal_world,
+                        depth: c.depth,
+                        force: c.force,
+                    });
+                }
+            }
+        }
+        if !s.obstacles.is_empty() {
+            contact_force.push(force_sum);
+        }
+        if opts.out.is_some() {
+            // frames from OUR kinematics of the measured q (one kinematics)
+            for (pose, link) in link_poses.iter_mut().zip(model.link_ids()) {
+                *pose = world_from_link(model, &kin, link);
+            }
+            for (i, tf) in frame_tf.iter_mut().enumerate() {
+                *tf = if i + 1 < link_poses.len() {
+                    link_poses[i].inverse() * link_poses[i + 1]
+                } else {
+                    fixed_frames
+                        .get(i + 1 - link_poses.len())
+                        .copied()
+                        .unwrap_or_else(Isometry3::identity)
+                };
+            }
+            for (dst, src) in sigma_raw.iter_mut().zip(r.raw.sigma.iter()) {
+                *dst = *src;
+            }
+            for (dst, src) in sigma_scaled.iter_mut().zip(r.scaled.sigma.iter()) {
+                *dst = *src;
+            }
+            let tau_applied: &[f64] = env.applied_torques().unwrap_or(sol.command.as_slice());
+            let desired = Isometry3::from_parts(
+                Translation3::from(reference.position),
+                UnitQuaternion::from_rotation_matrix(&reference.rotation),
+            );
+            let sample = Sample {
+                t,
+                q: q.as_slice(),
+                qd: qd.as_slice(),
+                tau: tau_applied,
+                frame_transforms: &frame_tf,
+                tip_desired: Some(desired),
+                singularity: SingularitySample {
+                    singular_values: &sigma_raw,
+                    singular_values_scaled: &sigma_scaled,
+                    sigma_min: r.sigma_min,
+                    sigma_min_scaled: r.sigma_min_scaled,
+                    manipulability: r.manipulability,
+                    condition_number: r.condition_number,
+                    det_j: r.det,
+                    region_code: status.code() as i32,
+                    region: status.name(),
+                },
+                tracking: TrackingError {
+                    position: pe,
+                    orientation: oe,
+                },
+                contacts: &contact_samples,
+                health,
+            };
+            if let Err(e) = recorder.record(&sample) {
+                stop_error = Some(e.into());
+                break;
+            }
+        }
+        if let Some(cb) = opts.progress {
+            let pct = (k + 1) * 100 / steps.max(1);
+            if pct != last_progress {
+                last_progress = pct;
+                cb((k + 1) as f64 / steps.max(1) as f64);
+            }
+        }
+    }
+    let mut summary = acc.finish();
+    summary.final_status = final_status;
+    summary.wall_time_s = started.elapsed().as_secs_f64();
+    summary.exit_errors = exit_errors(&trace, 0.02);
+    summary.initial_q = p.q0.iter().copied().collect();
+    let touching: Vec<f64> = contact_force.iter().copied().filter(|f| *f > 0.0).collect();
+    if !contact_force.is_empty() {
+        summary.contact_fraction = touching.len() as f64 / contact_force.len() as f64;
+        summary.mean_contact_force = if touching.is_empty() {
+            0.0
+        } else {
+            touching.iter().sum::<f64>() / touching.len() as f64
+        };
+        summary.max_contact_force = touching.iter().copied().fold(0.0, f64::max);
+    }
+    // finish the recording whatever happened, and report its error
+    let finished = recorder.finish();
+    if let Some(e) = stop_error {
+        return Err(e);
+    }
+    finished?;
+    Ok(RunOutput {
+        summary,
+        trace,
+        recording: opts.out.clone(),
+        contact_force,
+    })
+}
+
+/// Position error norm `delay` seconds after each exit from a handling window.
+pub fn exit_errors(trace: &Trace, delay: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    for i in 1..trace.handling.len() {
+        if trace.handling[i - 1] && !trace.handling[i] {
+            let t_exit = trace.t[i] + delay;
+            let j = trace
+                .t
+                .iter()
+                .position(|&t| t >= t_exit)
+                .unwrap_or(trace.t.len() - 1);
+            let e = trace.position_error[j];
+            out.push((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt());
+        }
+    }
+    out
+}
+
+/// Output path for `label` when a template contains `{controller}`, or `dir/<scenario>_<label>.mcap`.
+pub fn recording_path(template: &Path, label: &str) -> PathBuf {
+    let s = template.display().to_string();
+    if s.contains("{controller}") {
+        PathBuf::from(s.replace("{controller}", label))
+    } else {
+        template.to_path_buf()
+    }
+}
+
+/// Whether a status is a singularity-handling mode (shaded in plots; exit errors measured).
+pub fn is_handling(status: controllers::Status) -> bool {
+    use controllers::Status::*;
+    matches!(
+        status.mode(),
+        NearSingular
+            | BoundaryFoldBack
+            | Resuming
+            | InternalCollapsed
+            | SelfMotion
+            | EscapeThrough
+            | BoundaryMotion
+    )
+}

@@ -1,0 +1,439 @@
+//! The scenario file format (`scenarios/*.toml`, version 1), deserialised with serde
+//! (`deny_unknown_fields`) and validated into errors that name the file and the field.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::RunnerError;
+
+/// Current scenario format version.
+pub const SCENARIO_VERSION: u32 = 1;
+
+/// A whole scenario file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Format version, must be 1.
+    pub version: u32,
+    /// Short name (used for output files).
+    pub name: String,
+    /// What the scenario reproduces.
+    #[serde(default)]
+    pub description: String,
+    /// The arm.
+    pub robot: RobotSpec,
+    /// Engine and timing.
+    pub sim: SimSpec,
+    /// The reference.
+    pub goal: controllers::GoalSpec,
+    /// Controllers to run, by label (a label is the name in tables, plots and `--controller`).
+    pub controllers: BTreeMap<String, controllers::ControllerSpec>,
+    /// Static obstacles (rapier engine only).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Recording.
+    #[serde(default)]
+    pub recording: Option<RecordingSpec>,
+    /// Expectations that make `run` fail when broken.
+    #[serde(default)]
+    pub expect: Expectations,
+    /// The file the scenario was read from (set by the loader).
+    #[serde(skip)]
+    pub source: PathBuf,
+    /// The file's text (for the recording's metadata).
+    #[serde(skip)]
+    pub text: String,
+}
+
+/// The arm.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// URDF path, relative to the scenario file.
+    pub urdf: PathBuf,
+    /// Tip link (default: end of the single chain).
+    #[serde(default)]
+    pub tip: Option<String>,
+    /// Task rows: `full` (6) or `planar` (x, y, yaw).
+    #[serde(default)]
+    pub task: TaskKind,
+}
+
+/// Task-space selection.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskKind {
+    /// All six rows.
+    #[default]
+    Full,
+    /// (v_x, v_y, ω_z).
+    Planar,
+}
+
+impl TaskKind {
+    /// The analysis task space.
+    pub fn task_space(self) -> singularity::TaskSpace {
+        match self {
+            TaskKind::Full => singularity::TaskSpace::full(),
+            TaskKind::Planar => singularity::TaskSpace::planar(),
+        }
+    }
+}
+
+/// Which engine.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// rapier3d-f64 multibody with contacts.
+    Rapier,
+    /// The model's own forward dynamics, RK4, no contacts.
+    Ideal,
+}
+
+impl Engine {
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Rapier => "rapier",
+            Engine::Ideal => "ideal",
+        }
+    }
+}
+
+/// Engine and timing.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// Engine.
+    pub engine: Engine,
+    /// Control and physics step (s), > 0.
+    pub dt: f64,
+    /// Duration (s), > 0 and ≤ 3600.
+    pub duration: f64,
+    /// Initial joint positions (rad / m).
+    #[serde(default)]
+    pub initial_q: Option<Vec<f64>>,
+    /// Initial joint positions in degrees (revolute joints).
+    #[serde(default)]
+    pub initial_q_deg: Option<Vec<f64>>,
+    /// Refine the initial q (used as the seed) by inverse kinematics onto the goal's pose at
+    /// t = 0, so the run starts on the reference. Default false.
+    #[serde(default)]
+    pub start_on_goal: bool,
+}
+
+/// A static obstacle.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Name (for contact reports).
+    #[serde(default)]
+    pub name: String,
+    /// Shape.
+    pub shape: ShapeSpec,
+    /// Position in the world (m).
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Orientation roll-pitch-yaw in degrees.
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+    /// Friction coefficient.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+}
+
+fn default_friction() -> f64 {
+    0.5
+}
+
+/// Obstacle shapes.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Box with half extents (m).
+    Box {
+        /// Half extents.
+        half_extents: [f64; 3],
+    },
+    /// Cylinder along z.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Half height (m).
+        half_height: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+}
+
+/// Recording options.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingSpec {
+    /// Output path (relative to the working directory); `{controller}` is replaced by the label.
+    pub path: PathBuf,
+    /// Recording rate (Hz); default every step.
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+}
+
+/// Expectations checked after a run.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expectations {
+    /// Every controller's RMS position error must be below this (m).
+    #[serde(default)]
+    pub max_rms_position_error: Option<f64>,
+    /// Per-controller RMS position error bounds (m), by label.
+    #[serde(default)]
+    pub max_rms_position_error_by: BTreeMap<String, f64>,
+    /// Labels in increasing RMS position error (seed 000's ranking claim).
+    #[serde(default)]
+    pub ranking: Vec<String>,
+    /// Every controller must finish without NaN and within limits.
+    #[serde(default = "yes")]
+    pub no_nan: bool,
+    /// Pairs `[a, b]`: the exit error of a is smaller than that of b.
+    #[serde(default)]
+    pub smaller_exit_error: Vec<[String; 2]>,
+    /// Labels whose run must enter a singularity-handling status at least once.
+    #[serde(default)]
+    pub must_handle: Vec<String>,
+    /// `[label, status]`: under `label`, the controller reports `status` (its snake-case name,
+    /// e.g. `"self_motion"`) at least once.
+    #[serde(default)]
+    pub must_see: Vec<[String; 2]>,
+    /// `[label, joint (1-based), value]`: under `label`, joint `joint` passes through `value`
+    /// (rad), e.g. the planar 3R's θ2 = π.
+    #[serde(default)]
+    pub crosses: Vec<(String, usize, f64)>,
+    /// Minimum and maximum summed contact normal force (N) while in contact, after settling.
+    #[serde(default)]
+    pub contact_force_band: Option<[f64; 2]>,
+    /// Fraction of the steps after settling whose summed force must lie in the band (default 0.9).
+    #[serde(default = "default_in_band")]
+    pub contact_in_band_fraction: f64,
+    /// Labels the contact band applies to (default: every controller).
+    #[serde(default)]
+    pub contact_labels: Vec<String>,
+}
+
+impl Default for Expectations {
+    fn default() -> Self {
+        Expectations {
+            max_rms_position_error: None,
+            max_rms_position_error_by: BTreeMap::new(),
+            ranking: Vec::new(),
+            no_nan: true,
+            smaller_exit_error: Vec::new(),
+            must_handle: Vec::new(),
+            crosses: Vec::new(),
+            must_see: Vec::new(),
+            contact_force_band: None,
+            contact_in_band_fraction: default_in_band(),
+            contact_labels: Vec::new(),
+        }
+    }
+}
+
+fn default_in_band() -> f64 {
+    0.9
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Scenario, RunnerError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RunnerError::Scenario {
+            file: path.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::from_str(&text, path)
+    }
+
+    /// Parses and validates scenario text; `path` names it in errors and anchors relative paths.
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str, path: &Path) -> Result<Scenario, RunnerError> {
+        let file = path.display().to_string();
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            let pos = e.span().map(|sp| {
+                let before = &text[..sp.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let col = sp.start - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                format!("{line}:{col}: ")
+            });
+            RunnerError::Scenario {
+                file: file.clone(),
+                message: format!("{}{}", pos.unwrap_or_default(), one_line(e.message())),
+            }
+        })?;
+        s.source = path.to_path_buf();
+        s.text = text.to_string();
+        s.validate()?;
+        Ok(s)
+    }
+
+    fn err(&self, field: &str, message: impl Into<String>) -> RunnerError {
+        RunnerError::Scenario {
+            file: self.source.display().to_string(),
+            message: format!("{field}: {}", message.into()),
+        }
+    }
+
+    /// Checks every number and cross-field rule.
+    pub fn validate(&self) -> Result<(), RunnerError> {
+        if self.version != SCENARIO_VERSION {
+            return Err(self.err(
+                "version",
+                format!(
+                    "unsupported version {} (this program reads {SCENARIO_VERSION})",
+                    self.version
+                ),
+            ));
+        }
+        let sim = &self.sim;
+        if !(sim.dt.is_finite() && sim.dt > 0.0) {
+            return Err(self.err(
+                "sim.dt",
+                format!("must be a finite number > 0 (got {})", sim.dt),
+            ));
+        }
+        if sim.dt > 0.1 {
+            return Err(self.err(
+                "sim.dt",
+                format!("{} s is too coarse for control (max 0.1 s)", sim.dt),
+            ));
+        }
+        if !(sim.duration.is_finite() && sim.duration > 0.0) {
+            return Err(self.err(
+                "sim.duration",
+                format!("must be a finite number > 0 (got {})", sim.duration),
+            ));
+        }
+        if sim.duration > 3600.0 || sim.duration / sim.dt > 1e8 {
+            return Err(self.err(
+                "sim.duration",
+                format!(
+                    "{} s at dt {} is absurd (max 3600 s and 1e8 steps)",
+                    sim.duration, sim.dt
+                ),
+            ));
+        }
+        if sim.initial_q.is_some() && sim.initial_q_deg.is_some() {
+            return Err(self.err(
+                "sim.initial_q_deg",
+                "give initial_q or initial_q_deg, not both",
+            ));
+        }
+        for (field, v) in [
+            ("sim.initial_q", &sim.initial_q),
+            ("sim.initial_q_deg", &sim.initial_q_deg),
+        ] {
+            if let Some(v) = v {
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(self.err(
+                        &format!("{field}[{i}]"),
+                        format!("is not finite ({})", v[i]),
+                    ));
+                }
+            }
+        }
+        if self.controllers.is_empty() {
+            return Err(self.err("controllers", "at least one controller is needed"));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let f = format!("obstacles[{i}]");
+            let nums: Vec<f64> = o
+                .position
+                .iter()
+                .chain(o.rpy_deg.iter())
+                .copied()
+                .chain(std::iter::once(o.friction))
+                .collect();
+            if nums.iter().any(|x| !x.is_finite()) {
+                return Err(self.err(&f, "non-finite position, rpy_deg or friction"));
+            }
+            let dims: Vec<f64> = match &o.shape {
+                ShapeSpec::Box { half_extents } => half_extents.to_vec(),
+                ShapeSpec::Cylinder {
+                    radius,
+                    half_height,
+                } => vec![*radius, *half_height],
+                ShapeSpec::Sphere { radius } => vec![*radius],
+            };
+            if dims.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                return Err(self.err(&format!("{f}.shape"), "dimensions must be finite and > 0"));
+            }
+        }
+        if let Some(r) = &self.recording {
+            if let Some(hz) = r.rate_hz {
+                if !(hz.is_finite() && hz > 0.0) {
+                    return Err(self.err("recording.rate_hz", format!("must be > 0 (got {hz})")));
+                }
+            }
+        }
+        for label in self
+            .expect
+            .ranking
+            .iter()
+            .chain(self.expect.must_handle.iter())
+            .chain(self.expect.smaller_exit_error.iter().flatten())
+            .chain(self.expect.contact_labels.iter())
+            .chain(self.expect.crosses.iter().map(|c| &c.0))
+            .chain(self.expect.must_see.iter().map(|c| &c[0]))
+        {
+            if !self.controllers.contains_key(label) {
+                return Err(self.err(
+                    "expect",
+                    format!(
+                        "unknown controller label \"{label}\" (labels: {})",
+                        self.labels().join(", ")
+                    ),
+                ));
+            }
+        }
+        if let Some(x) = self.expect.max_rms_position_error {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(self.err(
+                    "expect.max_rms_position_error",
+                    format!("must be > 0 (got {x})"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Controller labels in file order (sorted).
+    pub fn labels(&self) -> Vec<String> {
+        self.controllers.keys().cloned().collect()
+    }
+
+    /// The URDF path resolved against the scenario's directory.
+    pub fn urdf_path(&self) -> PathBuf {
+        if self.robot.urdf.is_absolute() {
+            self.robot.urdf.clone()
+        } else {
+            self.source
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(&self.robot.urdf)
+        }
+    }
+
+    /// Number of control steps.
+    pub fn steps(&self) -> usize {
+        (self.sim.duration / self.sim.dt).round() as usize
+    }
+}

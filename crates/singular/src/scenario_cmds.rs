@@ -1,0 +1,281 @@
+//! `singular run` and `singular compare`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use runner::{
+    check_expectations, compare, run_one, write_report, ReportRun, RunOptions, RunOutput, Scenario,
+};
+use serde_json::json;
+
+/// Exit code when an expectation fails or a run produced NaN.
+pub const EXIT_EXPECTATION: u8 = 2;
+/// Exit code when a run was interrupted by SIGINT or SIGTERM (recordings are finished).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Arguments of `singular run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scenario TOML file.
+    pub scenario: PathBuf,
+    /// MCAP output (default: the scenario's recording.path, else out/<scenario>_<controller>.mcap).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Do not write a recording.
+    #[arg(long, conflicts_with = "out")]
+    pub no_record: bool,
+    /// Controller label (default: the scenario's first).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `singular compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Scenario TOML file.
+    pub scenario: PathBuf,
+    /// Controller labels, comma separated (default: all in the scenario).
+    #[arg(long, value_delimiter = ',')]
+    pub controllers: Option<Vec<String>>,
+    /// Write PNG/SVG figures and report.md here.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Write one MCAP per controller into this directory.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn bar_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:>16} [{bar:40}] {percent:>3}% {elapsed}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ")
+}
+
+fn table(scenario: &Scenario, runs: &[(String, &RunOutput)]) -> String {
+    let mut s = format!(
+        "scenario {} (engine {}, {:.3} s)\n{:<22} {:>10} {:>10} {:>10} {:>8} {:>9} {:>8} {:>9} {:>4} {:>6} {:>6}  {}\n",
+        scenario.name,
+        scenario.sim.engine.name(),
+        scenario.sim.duration,
+        "controller",
+        "rms pos mm",
+        "max pos mm",
+        "rms ori",
+        "min σ̃",
+        "t sing s",
+        "max q̇",
+        "max τ",
+        "NaN",
+        "limits",
+        "modes",
+        "final status"
+    );
+    for (label, r) in runs {
+        let m = &r.summary;
+        s += &format!(
+            "{:<22} {:>10.3} {:>10.3} {:>10.5} {:>8.4} {:>9.3} {:>8.3} {:>9.3} {:>4} {:>6} {:>6}  {}{}\n",
+            label,
+            m.rms_position_error * 1e3,
+            m.max_position_error * 1e3,
+            m.rms_orientation_error,
+            m.min_sigma,
+            m.time_in_singular_region,
+            m.max_joint_velocity,
+            m.max_torque,
+            m.nan_count,
+            m.limit_violations,
+            m.mode_changes.len(),
+            m.final_status,
+            if m.interrupted { " (interrupted)" } else { "" }
+        );
+    }
+    s
+}
+
+fn json_report(
+    scenario: &Scenario,
+    runs: &[(String, &RunOutput)],
+    failures: &[String],
+) -> serde_json::Value {
+    json!({
+        "scenario": scenario.name,
+        "scenario_file": scenario.source,
+        "engine": scenario.sim.engine.name(),
+        "duration": scenario.sim.duration,
+        "dt": scenario.sim.dt,
+        "controllers": runs.iter().map(|(label, r)| {
+            let mut v = serde_json::to_value(&r.summary).unwrap_or_default();
+            v["controller"] = json!(label);
+            v["recording"] = json!(r.recording);
+            v
+        }).collect::<Vec<_>>(),
+        "expectations": { "passed": failures.is_empty(), "failures": failures },
+    })
+}
+
+fn finish(scenario: &Scenario, runs: &[(String, &RunOutput)], json: bool) -> Result<ExitCode> {
+    let failures = check_expectations(scenario, runs);
+    let interrupted = runs.iter().any(|(_, r)| r.summary.interrupted);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json_report(scenario, runs, &failures))?
+        );
+    } else {
+        print!("{}", table(scenario, runs));
+        for (label, r) in runs {
+            if let Some(p) = &r.recording {
+                println!("recording of {label}: {}", p.display());
+            }
+        }
+        if failures.is_empty() {
+            println!("expectations: all hold");
+        }
+    }
+    for f in &failures {
+        eprintln!("expectation failed: {f}");
+    }
+    if interrupted {
+        eprintln!("interrupted: recordings were finished");
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    Ok(if failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_EXPECTATION)
+    })
+}
+
+/// `singular run`.
+pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
+    let scenario = Scenario::from_file(&args.scenario)?;
+    let label = match &args.controller {
+        Some(l) => l.clone(),
+        None => scenario
+            .labels()
+            .into_iter()
+            .next()
+            .context("scenario has no controllers")?,
+    };
+    if !scenario.controllers.contains_key(&label) {
+        bail!(
+            "--controller: unknown controller \"{label}\" in {} (labels: {})",
+            args.scenario.display(),
+            scenario.labels().join(", ")
+        );
+    }
+    let out = if args.no_record {
+        None
+    } else {
+        Some(match (&args.out, &scenario.recording) {
+            (Some(o), _) => o.clone(),
+            (None, Some(r)) => runner::recording_path(&r.path, &label),
+            (None, None) => PathBuf::from("out").join(format!("{}_{label}.mcap", scenario.name)),
+        })
+    };
+    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
+        let b = ProgressBar::new(1000)
+            .with_style(bar_style())
+            .with_prefix(label.clone());
+        b
+    });
+    let progress = |f: f64| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let opts = RunOptions {
+        out,
+        interrupt: Some(interrupt),
+        progress: Some(&progress),
+        keep_trace: true,
+    };
+    let result = run_one(&scenario, &label, &opts);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let output = result?;
+    finish(&scenario, &[(label, &output)], args.json)
+}
+
+/// `singular compare`.
+pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
+    let scenario = Scenario::from_file(&args.scenario)?;
+    let labels = args
+        .controllers
+        .clone()
+        .unwrap_or_else(|| scenario.labels());
+    for l in &labels {
+        if !scenario.controllers.contains_key(l) {
+            bail!(
+                "--controllers: unknown controller \"{l}\" in {} (labels: {})",
+                args.scenario.display(),
+                scenario.labels().join(", ")
+            );
+        }
+    }
+    let multi = MultiProgress::new();
+    let show = std::io::stderr().is_terminal() && !args.json;
+    let bars: Vec<(String, ProgressBar)> = labels
+        .iter()
+        .map(|l| {
+            let b = if show {
+                multi.add(ProgressBar::new(1000))
+            } else {
+                ProgressBar::hidden()
+            };
+            b.set_style(bar_style());
+            b.set_prefix(l.clone());
+            (l.clone(), b)
+        })
+        .collect();
+    let progress = |label: &str, f: f64| {
+        if let Some((_, b)) = bars.iter().find(|(l, _)| l == label) {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let out = compare(
+        &scenario,
+        &labels,
+        args.record.as_deref(),
+        Some(interrupt),
+        Some(&progress),
+    );
+    for (_, b) in &bars {
+        b.finish_and_clear();
+    }
+    let mut ok: Vec<(String, RunOutput)> = Vec::new();
+    for (label, r) in out.runs {
+        ok.push((
+            label.clone(),
+            r.with_context(|| format!("controller {label}"))?,
+        ));
+    }
+    let refs: Vec<(String, &RunOutput)> = ok.iter().map(|(l, r)| (l.clone(), r)).collect();
+    if let Some(dir) = &args.plots {
+        // summaries carry the label as `controller`
+        let runs: Vec<ReportRun<'_>> = ok
+            .iter()
+            .map(|(_, r)| ReportRun {
+                summary: &r.summary,
+                trace: &r.trace,
+            })
+            .collect();
+        let files = write_report(dir, &scenario.name, &runs)?;
+        if !args.json {
+            println!("wrote {} report files to {}", files.len(), dir.display());
+        }
+    }
+    finish(&scenario, &refs, args.json)
+}

@@ -1,0 +1,52 @@
+//! `singular validate <file>`: checks a URDF or a scenario and prints what is wrong, or OK.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+use robot_model::{ModelOptions, RobotModel};
+
+/// Arguments of `singular validate`.
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// A `.urdf` or a scenario `.toml`.
+    pub file: PathBuf,
+    /// Tip link for a URDF (default: the end of the single chain).
+    #[arg(long)]
+    pub tip: Option<String>,
+}
+
+/// Runs the subcommand: OK (exit 0) or the one-line error (exit 1).
+pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
+    let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "toml" => {
+            let scenario = runner::Scenario::from_file(&args.file)?;
+            // the robot and every controller must build, too
+            runner::check_buildable(&scenario)?;
+            println!(
+                "OK: scenario {} ({} controllers: {})",
+                scenario.name,
+                scenario.controllers.len(),
+                scenario.labels().join(", ")
+            );
+        }
+        _ => {
+            let model = RobotModel::from_file(
+                &args.file,
+                &ModelOptions {
+                    tip: args.tip.clone(),
+                },
+            )?;
+            println!(
+                "OK: robot {} with {} joints ({}), tip {}",
+                model.name(),
+                model.dof(),
+                model.joint_names().collect::<Vec<_>>().join(", "),
+                model.link(model.tip()).name
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

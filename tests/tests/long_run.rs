@@ -1,0 +1,255 @@
+//! Long-run stability in contact: the NTU arm (offset variant) on rapier at 1 kHz, gravity on,
+//! presses its hand into a table under `osc_type2` and holds it there. The scenario is the start
+//! of `scenarios/contact_wipe_table.toml` (press the tool point 3 mm below the table top in
+//! 0.3 s, then hold). At that orientation the lower edge of the hand's plate (link6) sits
+//! ~14 mm below the tool point, so the plate edge touches first: the tool holds ~20 mm above
+//! its goal and the controller presses with a steady ~5 N (two contact points).
+//!
+//! Checked every step after a 1 s settle: no NaN in q, q̇ or τ; |q̇| within the URDF velocity
+//! limits; kinetic energy ½ q̇ᵀ M(q) q̇ < 1 mJ (no energy blow-up); the hand touches the table
+//! in every step with a summed normal force in [0.5, 20] N and no other link touches anything;
+//! the tool does not creep (< 1 mm from where it settled).
+//!
+//! CI runs 60 s simulated (about 4.5 s wall in the debug test profile, measured on a shared
+//! 2-core machine). The full 10 minutes at 1 kHz (measured: 44 s wall in the debug test profile;
+//! KE max 9.5e-11 J, drift 0.7 µm, hand force 5.03 N throughout, contact in 599 000 of 599 000
+//! steps):
+//!
+//! ```sh
+//! SINGULAR_LONG_RUN=1 cargo test -p singular-tests --test long_run -- --nocapture
+//! ```
+//!
+//! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is composed as
+//! `runner::run_one` composes it: read_state → update_kinematics → analyze → controller step →
+//! apply → step.
+
+use std::time::Instant;
+
+use controllers::{CommandKind, StepContext, Trajectory};
+use kinematics::{mass_matrix, update_kinematics, DynamicsData, KinematicsData};
+use nalgebra::DVector;
+use runner::{prepare, Scenario, ShapeSpec};
+use sim::{ContactBody, Environment, RapierEnv, RapierOptions};
+use singular_tests::workspace_root;
+use singularity::{analyze, AnalysisParams, SingularityData};
+
+const SCENARIO: &str = r#"
+version = 1
+name = "long_run_press"
+description = "press the hand 3 mm into a table and hold (long-run stability)"
+[robot]
+urdf = "../robots/ntu_arm/ntu_arm.urdf"
+[sim]
+engine = "rapier"
+dt = 0.001
+duration = 600.0
+initial_q_deg = [90.0, 90.0, 90.0, -57.2958, 0.0, 28.6479]
+start_on_goal = true
+[goal]
+kind = "waypoints"
+from_start = false
+points = [[0.241, 0.0, -0.531], [0.241, 0.0, -0.534]]
+durations = [0.3]
+[[obstacles]]
+name = "table"
+shape = { kind = "box", half_extents = [0.2, 0.3, 0.02] }
+position = [0.35, 0.0, -0.551]
+friction = 0.5
+[controllers.osc_type2]
+kind = "osc_type2"
+"#;
+
+/// Simulated seconds: 60 in CI, 600 with SINGULAR_LONG_RUN=1, or SINGULAR_LONG_RUN_S.
+fn duration() -> f64 {
+    if let Some(s) = std::env::var("SINGULAR_LONG_RUN_S")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+    {
+        return s;
+    }
+    if std::env::var("SINGULAR_LONG_RUN").is_ok_and(|v| v == "1") {
+        600.0
+    } else {
+        60.0
+    }
+}
+
+#[test]
+fn press_on_table_stays_stable_at_1khz() {
+    let duration = duration();
+    let path = workspace_root().join("scenarios/long_run_press.toml"); // anchors the relative urdf
+    let s = Scenario::from_str(SCENARIO, &path).expect("scenario");
+    let p = prepare(&s).expect("prepare");
+    let model = &p.model;
+    let n = model.dof();
+    let spec = &s.controllers["osc_type2"];
+    let mut ctrl = spec.build(model).expect("controller");
+    let dt = s.sim.dt;
+    let mut env = RapierEnv::new(
+        &p.urdf.robot,
+        model,
+        &RapierOptions {
+            dt,
+            ..Default::default()
+        },
+    )
+    .expect("env");
+    let o = &s.obstacles[0];
+    let ShapeSpec::Box { half_extents: h } = o.shape.clone() else {
+        panic!("box")
+    };
+    let table = env
+        .add_obstacle(&sim::Obstacle {
+            shape: sim::Shape::Box {
+                half_extents: nalgebra::Vector3::new(h[0], h[1], h[2]),
+            },
+            pose: nalgebra::Isometry3::translation(o.position[0], o.position[1], o.position[2]),
+            friction: o.friction,
+        })
+        .expect("table");
+    env.set_state(&p.q0, &DVector::zeros(n)).expect("state");
+
+    let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
+    let mut kin = KinematicsData::new(model);
+    let mut dy = DynamicsData::new(model);
+    let mut sdata = SingularityData::new(model, ctrl.task());
+    let params = AnalysisParams::for_model(model);
+    env.read_state(&mut q, &mut qd);
+    update_kinematics(model, &mut kin, &q, &qd);
+    let goal = s.goal.build(model, &kin.world_from_tip).expect("goal");
+    let hand = model.link_id("link6").expect("link6");
+    let v_limits: Vec<f64> = model.joints().iter().map(|j| j.limits.velocity).collect();
+
+    // after touch-down (the press takes 0.3 s; allow 0.7 s to settle)
+    let settle = 1.0;
+    // bounds: a resting arm has (numerically) no kinetic energy; 1 mJ is the energy of the
+    // ~4 kg arm moving at ~2 cm/s, far above the observed µJ level and far below a blow-up
+    const KE_MAX: f64 = 1e-3;
+    const FORCE_BAND: (f64, f64) = (0.5, 20.0);
+    // the tool must not creep: drift from where it settled
+    const DRIFT_MAX: f64 = 1e-3;
+
+    let steps = (duration / dt).round() as usize;
+    let mut max_ke_after = 0.0_f64;
+    let mut max_qd_ratio = 0.0_f64;
+    let mut max_err_after = 0.0_f64;
+    let mut max_drift = 0.0_f64;
+    let mut settled_at: Option<nalgebra::Vector3<f64>> = None;
+    let (mut f_min, mut f_max, mut f_sum, mut f_n) = (f64::INFINITY, 0.0_f64, 0.0_f64, 0usize);
+    let mut lost_contact_steps = 0usize;
+    let mut other_contact_steps = 0usize;
+    let mut statuses = std::collections::BTreeSet::new();
+    let started = Instant::now();
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        env.read_state(&mut q, &mut qd);
+        assert!(
+            q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+            "non-finite state at t = {t:.3} s"
+        );
+        for (j, v) in qd.iter().enumerate() {
+            let r = v.abs() / v_limits[j];
+            max_qd_ratio = max_qd_ratio.max(r);
+            assert!(
+                r <= 1.001,
+                "joint {j} velocity {v:.3} rad/s beyond its limit at t = {t:.3} s"
+            );
+        }
+        update_kinematics(model, &mut kin, &q, &qd);
+        analyze(model, &kin, &params, &mut sdata);
+        let ctx = StepContext {
+            model,
+            kin: &kin,
+            analysis: &sdata,
+            analysis_params: &params,
+            goal: &goal,
+            t,
+            dt,
+        };
+        let sol = ctrl.step(&ctx);
+        assert!(
+            sol.command.iter().all(|x| x.is_finite()),
+            "non-finite command at t = {t:.3} s"
+        );
+        statuses.insert(sol.status.name());
+        let command = match sol.kind {
+            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
+            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
+        };
+        env.apply(command).expect("apply");
+        env.step().expect("step");
+
+        if t >= settle {
+            // kinetic energy ½ q̇ᵀ M q̇ at the measured state
+            mass_matrix(model, &kin, &mut dy);
+            let ke = 0.5 * qd.dot(&(&dy.mass_matrix * &qd));
+            assert!(
+                ke.is_finite() && ke < KE_MAX,
+                "kinetic energy {ke:.3e} J at t = {t:.3} s (bound {KE_MAX:.0e} J)"
+            );
+            max_ke_after = max_ke_after.max(ke);
+            let p = kin.world_from_tip.translation.vector;
+            let p_settled = *settled_at.get_or_insert(p);
+            max_drift = max_drift.max((p - p_settled).norm());
+            max_err_after = max_err_after.max((goal.sample(t).position - p).norm());
+            // the hand on the table
+            let mut f_hand = 0.0;
+            let mut other = false;
+            for c in env.contacts() {
+                match (c.link(), c.other) {
+                    (Some(l), ContactBody::Obstacle(id)) if l == hand && id == table => {
+                        f_hand += c.force
+                    }
+                    (Some(_), _) => other = true,
+                    _ => {}
+                }
+            }
+            if f_hand <= 0.0 {
+                lost_contact_steps += 1;
+            } else {
+                f_min = f_min.min(f_hand);
+                f_max = f_max.max(f_hand);
+                f_sum += f_hand;
+                f_n += 1;
+            }
+            if other {
+                other_contact_steps += 1;
+            }
+        }
+        if (k + 1) % 10_000 == 0 {
+            eprintln!(
+                "t = {:6.1} s  KE max {:.2e} J  |qd|/limit max {:.2e}  tool error max {:.3} mm, drift {:.4} mm  hand force {:.2}..{:.2} N  lost {}  wall {:.1} s",
+                t + dt,
+                max_ke_after,
+                max_qd_ratio,
+                max_err_after * 1e3,
+                max_drift * 1e3,
+                f_min,
+                f_max,
+                lost_contact_steps,
+                started.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let counted = steps.saturating_sub((settle / dt) as usize);
+    eprintln!(
+        "{duration} s simulated at 1 kHz in {wall:.1} s wall: KE max {max_ke_after:.3e} J, |q̇|/limit max {max_qd_ratio:.3}, \
+         tool error max {:.3} mm and drift {:.4} mm after settling, hand force {f_min:.2}..{f_max:.2} N (mean {:.2} N), contact lost in {lost_contact_steps} of {counted} steps, \
+         other links touching in {other_contact_steps} steps, statuses {statuses:?}",
+        max_err_after * 1e3,
+        max_drift * 1e3,
+        f_sum / f_n.max(1) as f64,
+    );
+    assert_eq!(lost_contact_steps, 0, "the hand left the table");
+    assert!(
+        f_min >= FORCE_BAND.0 && f_max <= FORCE_BAND.1,
+        "hand force {f_min:.2}..{f_max:.2} N outside {FORCE_BAND:?}"
+    );
+    assert_eq!(other_contact_steps, 0, "another link touched something");
+    assert!(
+        max_drift < DRIFT_MAX,
+        "tool drifted {:.3} mm from where it settled",
+        max_drift * 1e3
+    );
+}
