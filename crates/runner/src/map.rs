@@ -158,28 +158,33 @@ pub fn write_map(
         req.x_joint + 1,
         req.y_joint + 1
     );
-    let draw = |root: DrawingArea<_, plotters::coord::Shift>| -> Result<(), String> {
-        draw_map(
-            root,
-            &title,
-            (x0, x1, y0, y1),
-            res,
-            &values,
-            &marks,
-            stats.range,
-        )
-    };
+    let labels = (
+        format!("q{} [deg]", req.x_joint + 1),
+        format!("q{} [deg]", req.y_joint + 1),
+    );
+    let frame = (x0, x1, y0, y1);
     crate::report::ensure_font();
-    draw(BitMapBackend::new(out, (820, 720)).into_drawing_area()).map_err(|e| {
-        RunnerError::Output {
-            path: out.display().to_string(),
-            message: e,
-        }
-    })?;
+    let png_area = BitMapBackend::new(out, (820, 720)).into_drawing_area();
     draw_map(
-        SVGBackend::new(&svg, (820, 720)).into_drawing_area(),
+        png_area,
         &title,
-        (x0, x1, y0, y1),
+        &labels,
+        frame,
+        res,
+        &values,
+        &marks,
+        stats.range,
+    )
+    .map_err(|e| RunnerError::Output {
+        path: out.display().to_string(),
+        message: e,
+    })?;
+    let svg_area = SVGBackend::new(&svg, (820, 720)).into_drawing_area();
+    draw_map(
+        svg_area,
+        &title,
+        &labels,
+        frame,
         res,
         &values,
         &marks,
@@ -196,6 +201,7 @@ pub fn write_map(
 fn draw_map<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
+    (x_label, y_label): &(String, String),
     (x0, x1, y0, y1): (f64, f64, f64, f64),
     res: usize,
     values: &[f64],

@@ -337,3 +337,51 @@ fn sigint_finishes_the_recording() {
         }
     }
 }
+
+#[test]
+fn map_draws_the_singular_sets_by_factor() {
+    let dir = scratch("map");
+    let out = dir.join("map.png");
+    let o = run(&[
+        "map",
+        "--robot",
+        "robots/ntu_arm/ntu_arm.urdf",
+        "--x-joint",
+        "2",
+        "--y-joint",
+        "5",
+        "--q",
+        "0,0,0,-1,0,0",
+        "--resolution",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let by = &v["stats"]["by_factor"];
+    assert!(
+        by[0].as_u64().unwrap() > 0,
+        "shoulder set (q2 = 0) not drawn: {v}"
+    );
+    assert!(
+        by[1].as_u64().unwrap() > 0,
+        "wrist set (q5 = ±90°) not drawn: {v}"
+    );
+    assert!(out.metadata().map(|m| m.len() > 1000).unwrap_or(false));
+    assert!(dir.join("map.svg").exists());
+    let o = run(&[
+        "map",
+        "--robot",
+        "robots/ntu_arm/ntu_arm.urdf",
+        "--x-joint",
+        "2",
+        "--y-joint",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--y-joint"), "{}", stderr(&o));
+}

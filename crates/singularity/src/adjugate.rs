@@ -61,6 +61,11 @@ pub fn determinant_in_place(a: &mut DMatrix<f64>) -> f64 {
     if a.ncols() != n {
         return 0.0;
     }
+    if n == 6 {
+        if let Ok(m) = <&mut [f64; 36]>::try_from(a.as_mut_slice()) {
+            return determinant6(m);
+        }
+    }
     let mut det = 1.0;
     for k in 0..n {
         // pivot
@@ -92,6 +97,54 @@ pub fn determinant_in_place(a: &mut DMatrix<f64>) -> f64 {
                 if let Some(x) = a.get_mut((r, c)) {
                     *x -= l * f;
                 }
+            }
+        }
+    }
+    det
+}
+
+/// Fixed-size LU with partial pivoting of a column-major 6×6 (same operations as the general
+/// path, constant bounds).
+fn determinant6(m: &mut [f64; 36]) -> f64 {
+    let mut c = [[0.0f64; 6]; 6];
+    // rows of the matrix as arrays
+    for (j, col) in m.chunks_exact(6).enumerate() {
+        for (i, x) in col.iter().enumerate() {
+            if let Some(r) = c.get_mut(i) {
+                if let Some(e) = r.get_mut(j) {
+                    *e = *x;
+                }
+            }
+        }
+    }
+    let mut det = 1.0;
+    for k in 0..6 {
+        let mut p = k;
+        let mut best = 0.0;
+        for (r, row) in c.iter().enumerate().skip(k) {
+            let x = row[k].abs();
+            if x > best {
+                best = x;
+                p = r;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return if best == 0.0 { 0.0 } else { f64::NAN };
+        }
+        if p != k {
+            c.swap(p, k);
+            det = -det;
+        }
+        let pivot_row = c[k];
+        let piv = pivot_row[k];
+        det *= piv;
+        for row in c.iter_mut().skip(k + 1) {
+            let l = row[k] / piv;
+            if l == 0.0 {
+                continue;
+            }
+            for (x, y) in row.iter_mut().zip(pivot_row.iter()).skip(k + 1) {
+                *x -= l * y;
             }
         }
     }

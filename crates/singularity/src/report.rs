@@ -32,7 +32,8 @@ pub struct SingularityReport {
     pub condition_number: f64,
     /// 1/κ ∈ [0, 1] (scaled); 0 when σ̃_min is an exact zero (or for a zero matrix).
     pub inverse_condition_scaled: f64,
-    /// det J for square task Jacobians (raw, LU with partial pivoting).
+    /// det J for square task Jacobians (raw): the closed form s2·c5·f1·f2 for detected 3-1-2
+    /// arms (equal to the LU value to ~1e-15), LU with partial pivoting otherwise.
     pub det: Option<f64>,
     /// Classification.
     pub classification: Classification,
@@ -203,22 +204,23 @@ pub fn analyze(
     } else {
         0.0
     };
-    rep.det = if m == n {
-        data.lu.copy_from(&data.task_jacobian);
-        let d = determinant_in_place(&mut data.lu);
-        Some(if d.is_finite() { d } else { 0.0 })
-    } else {
-        None
+    // 3-1-2 arms: the closed form s2·c5·f1·f2 is det J (to ~1e-15); others: LU
+    let factors = data.arm.as_ref().map(|arm| arm.factors(&kin.q));
+    rep.det = match (&factors, m == n) {
+        (Some(f), true) if finite => Some(f.product()),
+        (_, true) => {
+            data.lu.copy_from(&data.task_jacobian);
+            let d = determinant_in_place(&mut data.lu);
+            Some(if d.is_finite() { d } else { 0.0 })
+        }
+        _ => None,
     };
 
     // classification: boundary first, then internal
     let deficient = rep.rank < k;
-    rep.classification = match &data.arm {
-        Some(arm) => {
-            let f = arm.factors(&kin.q);
-            classify_312(arm, &f, rep.sigma_min_scaled, deficient, params)
-        }
-        None => classify_generic(
+    rep.classification = match (&data.arm, &factors) {
+        (Some(arm), Some(f)) => classify_312(arm, f, rep.sigma_min_scaled, deficient, params),
+        _ => classify_generic(
             data.reach.indicator(kin),
             rep.sigma_min_scaled,
             deficient,

@@ -322,6 +322,24 @@ fn prepare_mode(a: &DMatrix<f64>, start: Start<'_>, out: &mut Svd) -> Option<Pre
     }
     let (work, acc, _) = sides(out, tall);
     match start {
+        Start::Previous if rows == 6 && cols == 6 => {
+            // fixed-size work = A V (V already in acc)
+            let mut ac = [[0.0f64; 6]; 6];
+            for (col, src) in ac.iter_mut().zip(a.as_slice().chunks_exact(6)) {
+                for (d, x) in col.iter_mut().zip(src) {
+                    *d = if x.is_finite() { *x } else { 0.0 };
+                }
+            }
+            for (wcol, vcol) in work.chunks_exact_mut(6).zip(acc.chunks_exact(6)) {
+                let mut w = [0.0f64; 6];
+                for (acol, f) in ac.iter().zip(vcol) {
+                    for (wr, x) in w.iter_mut().zip(acol) {
+                        *wr += x * f;
+                    }
+                }
+                wcol.copy_from_slice(&w);
+            }
+        }
         Start::Previous => {
             // work = A V (V already in acc)
             for (j, wcol) in work.chunks_exact_mut(rows).take(cols).enumerate() {
