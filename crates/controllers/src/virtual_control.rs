@@ -234,7 +234,11 @@ impl VelocityMethod for VirtualControl {
             0.0
         };
         // the singular modes are a suffix of the sorted spectrum: rank = leading regular modes
-        let rank = singular.iter().take(m.min(svd.sigma.len())).take_while(|s| !**s).count();
+        let rank = singular
+            .iter()
+            .take(m.min(svd.sigma.len()))
+            .take_while(|s| !**s)
+            .count();
         let r = solve_rank(
             svd,
             input.xdot_scaled,

@@ -9,6 +9,10 @@
 //! [`SingularityData::new`], no panic, finite values everywhere (`condition_number` may be
 //! `f64::INFINITY`).
 //!
+//! By default (`SingularityData::warm_start`) each analysis continues the Jacobi sweeps from the
+//! previous step's V (about half the rotations along a trajectory; same result up to rounding);
+//! switch it off for a report that is a pure function of J.
+//!
 //! Building blocks, each in its own file:
 //! * [`svd_into`] (and [`svd_pair_into`], [`svd_pair_update_into`]): one-sided Jacobi SVD on
 //!   preallocated buffers with a deterministic sign convention;

@@ -158,3 +158,45 @@ fn reused_buffers_of_another_shape_are_resized() {
     svd_into(&a, &mut s);
     check(&a, &s);
 }
+
+#[test]
+fn align_signs_follows_a_reference() {
+    let mut rng = Rng(37);
+    let a = rng.matrix(6, 6);
+    let mut s = Svd::new(6, 6);
+    svd_into(&a, &mut s);
+    let reference = s.clone();
+    // flip two pairs (still a valid SVD), then align back
+    s.u.column_mut(1).neg_mut();
+    s.v.column_mut(1).neg_mut();
+    s.u.column_mut(4).neg_mut();
+    s.v.column_mut(4).neg_mut();
+    s.align_signs(&reference);
+    assert_eq!(s.u, reference.u);
+    assert_eq!(s.v, reference.v);
+}
+
+#[test]
+fn cold_analysis_is_a_pure_function_of_j() {
+    use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+    let model = ntu();
+    let params = AnalysisParams::for_model(&model);
+    let q = dv(&[0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);
+    let (_, fresh) = analysis(&model, TaskSpace::full(), &q);
+    // another history before the same q
+    let mut kin = KinematicsData::new(&model);
+    let mut data = SingularityData::new(&model, TaskSpace::full());
+    data.warm_start = false;
+    let mut rng = Rng(41);
+    for _ in 0..20 {
+        forward_kinematics(&model, &mut kin, &rng.q(&model));
+        tip_jacobian(&model, &mut kin);
+        analyze(&model, &kin, &params, &mut data);
+    }
+    forward_kinematics(&model, &mut kin, &q);
+    tip_jacobian(&model, &mut kin);
+    analyze(&model, &kin, &params, &mut data);
+    assert_eq!(data.report.raw.u, fresh.report.raw.u);
+    assert_eq!(data.report.scaled.v, fresh.report.scaled.v);
+    assert_eq!(data.report.raw.sigma, fresh.report.raw.sigma);
+}
