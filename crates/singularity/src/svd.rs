@@ -168,8 +168,9 @@ pub fn svd_into(a: &DMatrix<f64>, out: &mut Svd) {
 }
 
 /// `(A, B) => (SVD A, SVD B)`: [`svd_into`] of two matrices at once. For two 6×6 matrices the
-/// Jacobi sweeps of both run in lockstep, so their dependency chains overlap (about 1.6× the
-/// time of one instead of 2×); results are bit-identical to two [`svd_into`] calls.
+/// Jacobi sweeps of both run in lockstep, so their dependency chains overlap (about 1.8× the
+/// time of one instead of 2× on an idle core); results are bit-identical to two [`svd_into`]
+/// calls.
 pub fn svd_pair_into(a: &DMatrix<f64>, b: &DMatrix<f64>, out_a: &mut Svd, out_b: &mut Svd) {
     pair_impl(a, b, out_a, out_b, Start::Cold);
 }

@@ -38,7 +38,7 @@ impl TaskSpace {
     pub fn is_full(&self) -> bool {
         self.rows.iter().all(|r| *r)
     }
-    /// The selected rows of the 6×n Jacobian, in order: `(task row, Jacobian row)`.
+    /// Indices (0..6) of the selected rows of the 6×n Jacobian, in task order.
     pub fn selected(&self) -> impl Iterator<Item = usize> + '_ {
         self.rows
             .iter()
