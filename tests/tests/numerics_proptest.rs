@@ -10,14 +10,25 @@ use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::DVector;
 use proptest::prelude::*;
 use robot_model::{ModelOptions, RobotModel};
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
 use singular_tests::workspace_root;
+use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
 
 fn model(rel: &str) -> RobotModel {
-    RobotModel::from_file(workspace_root().join("robots").join(rel), &ModelOptions::default()).unwrap()
+    RobotModel::from_file(
+        workspace_root().join("robots").join(rel),
+        &ModelOptions::default(),
+    )
+    .unwrap()
 }
 
-fn check_state(model: &RobotModel, task_toml: &str, task: TaskSpace, q: &[f64], qd: &[f64], goal_offset: [f64; 3]) -> Result<(), TestCaseError> {
+fn check_state(
+    model: &RobotModel,
+    task_toml: &str,
+    task: TaskSpace,
+    q: &[f64],
+    qd: &[f64],
+    goal_offset: [f64; 3],
+) -> Result<(), TestCaseError> {
     let n = model.dof();
     let q = DVector::from_column_slice(q);
     let qd = DVector::from_column_slice(qd);
@@ -27,9 +38,23 @@ fn check_state(model: &RobotModel, task_toml: &str, task: TaskSpace, q: &[f64], 
     let mut sdata = SingularityData::new(model, task);
     analyze(model, &kin, &params, &mut sdata);
     let r = &sdata.report;
-    let finite = [r.sigma_min, r.sigma_min_scaled, r.manipulability, r.manipulability_scaled, r.inverse_condition_scaled];
-    prop_assert!(finite.iter().all(|x| x.is_finite()), "analysis not finite at {q:?}");
-    prop_assert!(r.raw.sigma.iter().chain(r.scaled.sigma.iter()).all(|x| x.is_finite()));
+    let finite = [
+        r.sigma_min,
+        r.sigma_min_scaled,
+        r.manipulability,
+        r.manipulability_scaled,
+        r.inverse_condition_scaled,
+    ];
+    prop_assert!(
+        finite.iter().all(|x| x.is_finite()),
+        "analysis not finite at {q:?}"
+    );
+    prop_assert!(r
+        .raw
+        .sigma
+        .iter()
+        .chain(r.scaled.sigma.iter())
+        .all(|x| x.is_finite()));
     prop_assert!(r.raw.u.iter().chain(r.raw.v.iter()).all(|x| x.is_finite()));
     prop_assert!(r.det.is_none_or(|d| d.is_finite()));
     prop_assert!(!r.condition_number.is_nan());
@@ -43,21 +68,38 @@ fn check_state(model: &RobotModel, task_toml: &str, task: TaskSpace, q: &[f64], 
     .unwrap();
     let goal = goal_spec.build(model, &kin.world_from_tip).unwrap();
     for kind in ControllerSpec::KINDS {
-        let spec: ControllerSpec = toml::from_str(&format!("kind = \"{kind}\"\n{task_toml}")).unwrap();
-        let Ok(mut ctrl) = spec.build(model) else { continue };
+        let spec: ControllerSpec =
+            toml::from_str(&format!("kind = \"{kind}\"\n{task_toml}")).unwrap();
+        let Ok(mut ctrl) = spec.build(model) else {
+            continue;
+        };
         let mut sd = SingularityData::new(model, ctrl.task());
         analyze(model, &kin, &params, &mut sd);
         for k in 0..3 {
-            let ctx = StepContext { model, kin: &kin, analysis: &sd, analysis_params: &params, goal: &goal, t: 0.1 * k as f64, dt: 1e-3 };
+            let ctx = StepContext {
+                model,
+                kin: &kin,
+                analysis: &sd,
+                analysis_params: &params,
+                goal: &goal,
+                t: 0.1 * k as f64,
+                dt: 1e-3,
+            };
             let sol = ctrl.step(&ctx);
-            prop_assert!(sol.command.iter().all(|x| x.is_finite()), "{kind}: non-finite command at {q:?}");
+            prop_assert!(
+                sol.command.iter().all(|x| x.is_finite()),
+                "{kind}: non-finite command at {q:?}"
+            );
             for (j, c) in sol.command.iter().enumerate() {
                 let l = &model.joints()[j].limits;
                 let lim = match sol.kind {
                     CommandKind::JointTorque => l.effort,
                     CommandKind::JointVelocity => l.velocity,
                 };
-                prop_assert!(c.abs() <= lim * (1.0 + 1e-9), "{kind}: joint {j} command {c} beyond limit {lim} at {q:?}");
+                prop_assert!(
+                    c.abs() <= lim * (1.0 + 1e-9),
+                    "{kind}: joint {j} command {c} beyond limit {lim} at {q:?}"
+                );
             }
         }
         let _ = n;

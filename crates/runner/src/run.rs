@@ -66,10 +66,16 @@ pub struct Prepared {
 
 /// Parses the URDF once and builds the model and the initial state.
 pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
-    let urdf = UrdfSource::from_file(s.urdf_path())?;
-    let model = urdf.compile(&ModelOptions {
-        tip: s.robot.tip.clone(),
-    })?;
+    let in_scenario = |e: robot_model::ModelError| RunnerError::Scenario {
+        file: s.source.display().to_string(),
+        message: format!("robot.urdf: {e}"),
+    };
+    let urdf = UrdfSource::from_file(s.urdf_path()).map_err(in_scenario)?;
+    let model = urdf
+        .compile(&ModelOptions {
+            tip: s.robot.tip.clone(),
+        })
+        .map_err(in_scenario)?;
     let n = model.dof();
     let q0 = match (&s.sim.initial_q, &s.sim.initial_q_deg) {
         (Some(q), _) => q.clone(),

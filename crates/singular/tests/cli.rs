@@ -385,3 +385,45 @@ fn map_draws_the_singular_sets_by_factor() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--y-joint"), "{}", stderr(&o));
 }
+
+#[test]
+fn sigint_during_compare_finishes_every_recording() {
+    let dir = scratch("interrupt-compare");
+    let mut child = bin()
+        .args([
+            "compare",
+            "tests/fixtures/long_rapier.toml",
+            "--record",
+            dir.to_str().unwrap(),
+            "--json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let partial = dir.join("long_rapier_osc.mcap.partial");
+    assert!(
+        wait_for(&partial, Duration::from_secs(60)),
+        "compare never started recording"
+    );
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill")
+        .success());
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let bytes = std::fs::read(dir.join("long_rapier_osc.mcap")).expect("finished recording");
+    let summary = mcap::Summary::read(&bytes)
+        .expect("readable")
+        .expect("summary");
+    assert!(summary.stats.map(|s| s.message_count > 10).unwrap_or(false));
+    assert!(!partial.exists());
+}
