@@ -224,8 +224,8 @@ where
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc("x joint [deg]")
-        .y_desc("y joint [deg]")
+        .x_desc(x_label.as_str())
+        .y_desc(y_label.as_str())
         .disable_mesh()
         .draw()
         .map_err(|e| e.to_string())?;

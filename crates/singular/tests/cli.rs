@@ -279,7 +279,7 @@ fn sigint_finishes_the_recording() {
     for signal in ["-INT", "-TERM"] {
         let dir = scratch(&format!("interrupt{signal}"));
         let out = dir.join("long.mcap");
-        let mut child = bin()
+        let child = bin()
             .args([
                 "run",
                 "tests/fixtures/long_rapier.toml",
@@ -389,7 +389,7 @@ fn map_draws_the_singular_sets_by_factor() {
 #[test]
 fn sigint_during_compare_finishes_every_recording() {
     let dir = scratch("interrupt-compare");
-    let mut child = bin()
+    let child = bin()
         .args([
             "compare",
             "tests/fixtures/long_rapier.toml",
