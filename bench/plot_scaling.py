@@ -7,6 +7,9 @@ of log(median) against log(n), and the local slope between the two largest chain
 an SVG line plot with log-log axes (bench/scaling.svg by default). Standard library only.
 
 Usage: python3 bench/plot_scaling.py [--criterion target/criterion] [--out bench/scaling.svg]
+       python3 bench/plot_scaling.py --summaries run1.json run2.json ...
+With --summaries (files written by bench/summary.py --out), each point is the smallest median
+over the runs: on a shared machine the least-disturbed run is the best estimate.
 """
 import argparse
 import json
@@ -37,12 +40,45 @@ def load(criterion_dir):
     return data
 
 
+def load_summaries(paths):
+    data = {}
+    for path in paths:
+        with open(path) as f:
+            bench = json.load(f)["benchmarks"]
+        for key, v in bench.items():
+            parts = key.split("/")
+            if len(parts) == 3 and parts[0] == "scaling" and parts[2].isdigit():
+                stage, n = parts[1], int(parts[2])
+                old = data.setdefault(stage, {}).get(n)
+                data[stage][n] = v["median_ns"] if old is None else min(old, v["median_ns"])
+    return data
+
+
 def slope(points):
     xs = [math.log(n) for n, _ in points]
     ys = [math.log(t) for _, t in points]
     mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
     sxx = sum((x - mx) ** 2 for x in xs)
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else float("nan")
+
+
+def quad_fit(points):
+    """Least squares t = a + b n + c n² (normal equations, Gaussian elimination)."""
+    rows = [[1.0, n, n * n] for n, _ in points]
+    ys = [t for _, t in points]
+    A = [[sum(r[i] * r[j] for r in rows) for j in range(3)] for i in range(3)]
+    y = [sum(r[i] * t for r, t in zip(rows, ys)) for i in range(3)]
+    for i in range(3):
+        p = max(range(i, 3), key=lambda k: abs(A[k][i]))
+        A[i], A[p], y[i], y[p] = A[p], A[i], y[p], y[i]
+        for k in range(i + 1, 3):
+            f = A[k][i] / A[i][i]
+            A[k] = [a - f * b for a, b in zip(A[k], A[i])]
+            y[k] -= f * y[i]
+    x = [0.0] * 3
+    for i in (2, 1, 0):
+        x[i] = (y[i] - sum(A[i][j] * x[j] for j in range(i + 1, 3))) / A[i][i]
+    return x
 
 
 def svg(data, path):
@@ -62,7 +98,7 @@ def svg(data, path):
         t = 10 ** e
         y = py(t)
         out.append(f'<line x1="{ml}" y1="{y:.1f}" x2="{w - mr}" y2="{y:.1f}" stroke="#ddd"/>')
-        label = f"{t / 1000:g} µs" if t >= 1000 else f"{t:g} ns"
+        label = f"{t / 1000:.3g} µs" if t >= 1000 else f"{t:.3g} ns"
         out.append(f'<text x="{ml - 6}" y="{y + 4:.1f}" text-anchor="end">{label}</text>')
         e += 0.5
     for n in ns:
@@ -101,15 +137,17 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--criterion", default=os.path.join(ROOT, "target", "criterion"))
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "scaling.svg"))
+    ap.add_argument("--summaries", nargs="+", metavar="JSON")
     a = ap.parse_args()
-    data = load(a.criterion)
+    data = load_summaries(a.summaries) if a.summaries else load(a.criterion)
     if not data:
         print("no scaling results under", a.criterion, "- run: cargo bench -p kinematics --bench kinematics -- scaling",
               file=sys.stderr)
         return 1
     ns = sorted({n for s in data.values() for n in s})
-    print("| stage | " + " | ".join(f"n = {n}" for n in ns) + " | exponent (fit) | exponent (largest two) | expected |")
-    print("|---|" + "---:|" * len(ns) + "---:|---:|---:|")
+    print("| stage | " + " | ".join(f"n = {n}" for n in ns)
+          + " | exponent (fit) | exponent (largest two) | expected | fit a + b·n + c·n² (ns) | n² share at largest n |")
+    print("|---|" + "---:|" * len(ns) + "---:|---:|---:|---|---:|")
     for stage, label, expected, _ in STAGES:
         pts = sorted(data.get(stage, {}).items())
         if not pts:
@@ -121,7 +159,14 @@ def main():
         k = slope(pts)
         (na, ta), (nb, tb) = pts[-2], pts[-1]
         k2 = math.log(tb / ta) / math.log(nb / na)
-        print(f"| {label} | " + " | ".join(cells) + f" | {k:.2f} | {k2:.2f} | {expected:.0f} |")
+        fit = ""
+        share = ""
+        if len(pts) >= 3:
+            a0, b1, c2 = quad_fit(pts)
+            fit = f"{a0:.0f} {b1:+.1f}·n {c2 + 0.0:+.2f}·n²".replace("-0.00", "+0.00")
+            pct = c2 * nb * nb / (a0 + b1 * nb + c2 * nb * nb) * 100
+            share = f"{abs(pct) if abs(pct) < 0.5 else pct:.0f} %"
+        print(f"| {label} | " + " | ".join(cells) + f" | {k:.2f} | {k2:.2f} | {expected:.0f} | {fit} | {share} |")
     svg(data, a.out)
     print(f"\nwrote {os.path.relpath(a.out)}")
     return 0

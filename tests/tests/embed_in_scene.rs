@@ -5,7 +5,6 @@
 //! example binary).
 
 #[path = "../../crates/sim/examples/embed_in_scene.rs"]
-#[allow(dead_code, unused_imports)]
 mod embed_in_scene;
 
 use singular_tests::workspace_root;

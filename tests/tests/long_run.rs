@@ -10,7 +10,7 @@
 //! in every step with a summed normal force in [0.5, 20] N and no other link touches anything;
 //! the tool does not creep (< 1 mm from where it settled).
 //!
-//! CI runs 60 s simulated (about 4.5 s wall in the debug test profile, measured on a shared
+//! CI runs 60 s simulated (3–5 s wall in the debug test profile, measured on a shared
 //! 2-core machine). The full 10 minutes at 1 kHz (measured: 44 s wall in the debug test profile;
 //! KE max 9.5e-11 J, drift 0.7 µm, hand force 5.03 N throughout, contact in 599 000 of 599 000
 //! steps):

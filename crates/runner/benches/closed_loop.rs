@@ -20,7 +20,7 @@
 //!   every step, as `run_one` does).
 //!
 //! Plus `closed_loop/controller/<kind>`: every `ControllerSpec::KINDS` step including FK, J,
-//! J̇q̇ and the analysis, at a fixed regular state of the NTU arm.
+//! J̇q̇ and the analysis, along a smooth 1 kHz joint trajectory of the NTU arm.
 //!
 //! At the end it prints the medians and "everything but the rapier step adds X % to it", both
 //! from the medians and summed within the same ticks (robust to load drift between runs).
@@ -193,7 +193,7 @@ impl Loop {
                 friction: o.friction,
             })
             .expect("obstacle");
-            frames.push(FrameEdge::new("world", &format!("env_{i}")));
+            frames.push(FrameEdge::new("world", format!("env_{i}")));
             fixed_frames.push(pose);
         }
         env.set_state(&p.q0, &DVector::zeros(n)).expect("state");
@@ -476,7 +476,9 @@ fn closed_loop(c: &mut Criterion) {
                 );
             }
         }
-        if name == "free" {
+        if steps == 0 {
+            // filtered out on the command line: nothing was measured
+        } else if name == "free" {
             assert!(in_contact == 0.0, "the free state touched something");
         } else {
             assert!(in_contact > 0.99, "the contact state lost the contact");
@@ -484,14 +486,25 @@ fn closed_loop(c: &mut Criterion) {
     }
 }
 
+/// Every controller kind's step including `update_kinematics` (FK, J, J̇q̇) and `analyze`,
+/// along a smooth 1 kHz joint trajectory through a regular q (|q̇| ≈ 1–6 rad/s, the trajectory
+/// of `crates/singularity/benches/analysis.rs`), so the analysis' warm start sees a moving J,
+/// not a repeated one. The reference is a 5 cm line over the same 1 s.
 fn controller_steps(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
     let model = RobotModel::from_file(path, &robot_model::ModelOptions::default()).expect("model");
-    let q = DVector::from_vec(vec![0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);
-    let qd = DVector::from_vec(vec![0.1, -0.2, 0.3, 0.1, -0.1, 0.2]);
+    let q0 = DVector::from_vec(vec![0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);
+    let dir = DVector::from_vec(vec![0.8, -0.5, 0.9, 0.6, -1.0, 0.7]);
+    let w = 2.0 * std::f64::consts::PI;
+    let states: Vec<(DVector<f64>, DVector<f64>)> = (0..1000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            (&q0 + &dir * (w * t).sin(), &dir * (w * (w * t).cos()))
+        })
+        .collect();
     let mut kin = KinematicsData::new(&model);
-    update_kinematics(&model, &mut kin, &q, &qd);
-    // a world-frame line 5 cm along x from the current tip position
+    update_kinematics(&model, &mut kin, &states[0].0, &states[0].1);
+    // a world-frame line 5 cm along x from the tip position at the start
     let p = kin.world_from_tip.translation.vector;
     let spec: controllers::GoalSpec = toml::from_str(&format!(
         "kind = \"line\"\nto = [{}, {}, {}]\nduration = 1.0",
@@ -507,10 +520,12 @@ fn controller_steps(c: &mut Criterion) {
         let spec = ControllerSpec::default_for(kind).expect("kind");
         let mut ctrl = spec.build(&model).expect("build");
         let mut data = SingularityData::new(&model, ctrl.task());
-        let mut t = 0.0;
+        let mut k = 0usize;
         g.bench_function(kind, |b| {
             b.iter(|| {
-                update_kinematics(&model, &mut kin, black_box(&q), black_box(&qd));
+                k = (k + 1) % states.len();
+                let (q, qd) = &states[k];
+                update_kinematics(&model, &mut kin, black_box(q), black_box(qd));
                 analyze(&model, &kin, &params, &mut data);
                 let ctx = StepContext {
                     model: &model,
@@ -518,10 +533,9 @@ fn controller_steps(c: &mut Criterion) {
                     analysis: &data,
                     analysis_params: &params,
                     goal: &goal,
-                    t,
+                    t: k as f64 * 1e-3,
                     dt: 1e-3,
                 };
-                t += 1e-6;
                 black_box(ctrl.step(&ctx).command[0])
             })
         });

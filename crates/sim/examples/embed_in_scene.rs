@@ -73,7 +73,7 @@ pub struct SceneReport {
     pub saturated_steps: usize,
     /// Torques clamped by the actuators (sum over steps).
     pub clamped: usize,
-    /// Displacement of the pushed box along world −x (m) and its total displacement (m).
+    /// Displacement of the pushed box along the push direction (world −x), m.
     pub box_pushed_x: f64,
     /// Total displacement of the pushed box (m).
     pub box_moved: f64,
