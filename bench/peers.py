@@ -30,7 +30,7 @@ def ours():
         "fk_jacobian": get("ntu_arm/fk_jacobian"),
         "mass_matrix": get("ntu_arm/mass_matrix"),
         "rnea": get("ntu_arm/rnea"),
-        "sim_step": get("rapier_step/step_only_no_contact"),
+        "sim_step": get("rapier_step/step_only_no_contact/4"),  # default 4 substeps
     }
 
 
