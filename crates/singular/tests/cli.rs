@@ -274,41 +274,52 @@ fn wait_for(path: &Path, timeout: Duration) -> bool {
     false
 }
 
+/// Spawns `singular args`, waits until `partial` is being written, sends `signal` and returns
+/// the finished process's output (exit code 130 checked).
+fn interrupt_after_start(args: &[&str], partial: &Path, signal: &str) -> Output {
+    let child = bin()
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    assert!(
+        wait_for(partial, Duration::from_secs(60)),
+        "{args:?} never started recording"
+    );
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("kill")
+        .success());
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{signal}: exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
 #[test]
 fn sigint_finishes_the_recording() {
     for signal in ["-INT", "-TERM"] {
         let dir = scratch(&format!("interrupt{signal}"));
         let out = dir.join("long.mcap");
-        let child = bin()
-            .args([
+        let partial = dir.join("long.mcap.partial");
+        let o = interrupt_after_start(
+            &[
                 "run",
                 "tests/fixtures/long_rapier.toml",
                 "--out",
                 out.to_str().unwrap(),
                 "--json",
-            ])
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("spawn");
-        let partial = dir.join("long.mcap.partial");
-        assert!(
-            wait_for(&partial, Duration::from_secs(60)),
-            "run never started recording"
-        );
-        std::thread::sleep(Duration::from_millis(1500));
-        let status = Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .expect("kill");
-        assert!(status.success());
-        let o = child.wait_with_output().expect("wait");
-        assert_eq!(
-            o.status.code(),
-            Some(130),
-            "{signal}: exit {:?}: {}",
-            o.status.code(),
-            String::from_utf8_lossy(&o.stderr)
+            ],
+            &partial,
+            signal,
         );
         let v: Value =
             serde_json::from_slice(&o.stdout).expect("json summary even when interrupted");
@@ -389,36 +400,17 @@ fn map_draws_the_singular_sets_by_factor() {
 #[test]
 fn sigint_during_compare_finishes_every_recording() {
     let dir = scratch("interrupt-compare");
-    let child = bin()
-        .args([
+    let partial = dir.join("long_rapier_osc.mcap.partial");
+    interrupt_after_start(
+        &[
             "compare",
             "tests/fixtures/long_rapier.toml",
             "--record",
             dir.to_str().unwrap(),
             "--json",
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let partial = dir.join("long_rapier_osc.mcap.partial");
-    assert!(
-        wait_for(&partial, Duration::from_secs(60)),
-        "compare never started recording"
-    );
-    std::thread::sleep(Duration::from_millis(1000));
-    assert!(Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill")
-        .success());
-    let o = child.wait_with_output().expect("wait");
-    assert_eq!(
-        o.status.code(),
-        Some(130),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
+        ],
+        &partial,
+        "-INT",
     );
     let bytes = std::fs::read(dir.join("long_rapier_osc.mcap")).expect("finished recording");
     let summary = mcap::Summary::read(&bytes)
