@@ -67,7 +67,7 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
         if let (Some(ra), Some(rb)) = (get(a), get(b)) {
             // both errors at the moment a leaves its handling mode (+20 ms), as in seed 000's
             // comparison with and without null-space motion
-            match first_exit_index(&ra.trace, 0.02) {
+            match crate::run::exit_indices(&ra.trace, 0.02).next() {
                 None => fails.push(format!(
                     "exit error: {a} never left a singularity-handling mode"
                 )),
@@ -117,17 +117,4 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
         }
     }
     fails
-}
-
-/// Index of the step `delay` seconds after the first exit from a handling mode.
-fn first_exit_index(trace: &crate::trace::Trace, delay: f64) -> Option<usize> {
-    let exit = (1..trace.handling.len()).find(|&i| trace.handling[i - 1] && !trace.handling[i])?;
-    let t = trace.t[exit] + delay;
-    Some(
-        trace
-            .t
-            .iter()
-            .position(|&x| x >= t)
-            .unwrap_or(trace.t.len() - 1),
-    )
 }

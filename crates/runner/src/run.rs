@@ -316,7 +316,6 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
     let mut sigma_raw = vec![0.0; m];
     let mut sigma_scaled = vec![0.0; m];
     let mut health = HealthCounters::default();
-    let mut handling_since: Option<f64> = None;
 
     // recorder
     let mut recorder: Box<dyn Recorder> = match &opts.out {
@@ -407,12 +406,6 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             }
         }
         let handling = is_handling(status);
-        // exit error of each handling window, measured 20 ms after leaving it
-        match (handling, handling_since) {
-            (true, None) => handling_since = Some(t),
-            (false, Some(_)) => handling_since = None,
-            _ => {}
-        }
         // actuate
         let command = match sol.kind {
             CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
@@ -584,20 +577,26 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
 
 /// Position error norm `delay` seconds after each exit from a handling window.
 pub fn exit_errors(trace: &Trace, delay: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for i in 1..trace.handling.len() {
-        if trace.handling[i - 1] && !trace.handling[i] {
+    exit_indices(trace, delay)
+        .map(|j| {
+            let e = trace.position_error[j];
+            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        })
+        .collect()
+}
+
+/// Step indices `delay` seconds after each exit from a singularity-handling mode.
+pub(crate) fn exit_indices(trace: &Trace, delay: f64) -> impl Iterator<Item = usize> + '_ {
+    (1..trace.handling.len())
+        .filter(|&i| trace.handling[i - 1] && !trace.handling[i])
+        .map(move |i| {
             let t_exit = trace.t[i] + delay;
-            let j = trace
+            trace
                 .t
                 .iter()
                 .position(|&t| t >= t_exit)
-                .unwrap_or(trace.t.len() - 1);
-            let e = trace.position_error[j];
-            out.push((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt());
-        }
-    }
-    out
+                .unwrap_or(trace.t.len() - 1)
+        })
 }
 
 /// Output path for `label` when a template contains `{controller}`, or `dir/<scenario>_<label>.mcap`.
