@@ -1,17 +1,14 @@
-//! Pins zero allocations in the closed loop after warm-up: sense → kinematics → analysis →
-//! control → actuate → step on the ideal engine, for every controller kind, with a counting
-//! global allocator.
+//! Pins zero allocations per step in the real closed loop after warm-up: `runner::run_one`
+//! itself (stack tick, engine, summary, trace, contacts, recording), on the ideal and the
+//! rapier engine, with recording off and on, for the controllers of two shipped scenarios,
+//! counted by a global allocator between the run's progress callbacks.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use controllers::{CommandKind, ControllerSpec, GoalSpec, StepContext, Trajectory};
-use kinematics::{update_kinematics, KinematicsData};
-use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
-use sim::{Command, Environment, IdealEnv, IdealOptions};
-use singular_tests::workspace_root;
-use singularity::{analyze, AnalysisParams, SingularityData};
+use runner::{run_one, Engine, RunOptions, Scenario};
+use singular_tests::{target_dir, workspace_root};
 
 struct Counting;
 static ALLOCS: AtomicU64 = AtomicU64::new(0);
@@ -31,72 +28,73 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[test]
-fn closed_loop_allocates_nothing_after_warm_up() {
-    let model = RobotModel::from_file(
-        workspace_root().join("robots/ntu_arm/ntu_arm_ideal.urdf"),
-        &ModelOptions::default(),
-    )
-    .unwrap();
-    let n = model.dof();
-    let params = AnalysisParams::for_model(&model);
-    for kind in ControllerSpec::KINDS {
-        let spec: ControllerSpec = toml::from_str(&format!("kind = \"{kind}\"")).unwrap();
-        let mut ctrl = spec.build(&model).unwrap();
-        let mut env = IdealEnv::new(&model, &IdealOptions { dt: 1e-3 }).unwrap();
-        // start near the shoulder singularity and move through it
-        let q0 = DVector::from_vec(vec![0.0, 0.08, 0.0, -1.5, 0.1, 0.0]);
-        env.set_state(&q0, &DVector::zeros(n)).unwrap();
-        let mut q = DVector::zeros(n);
-        let mut qd = DVector::zeros(n);
-        let mut kin = KinematicsData::new(&model);
-        let mut sdata = SingularityData::new(&model, ctrl.task());
-        env.read_state(&mut q, &mut qd);
-        update_kinematics(&model, &mut kin, &q, &qd);
-        let p = kin.world_from_tip.translation.vector;
-        let goal_spec: GoalSpec = toml::from_str(&format!(
-            "kind = \"line\"\nto = [{}, {}, {}]\nduration = 1.0",
-            p.x,
-            p.y + 0.05,
-            p.z
-        ))
-        .unwrap();
-        let goal = goal_spec.build(&model, &kin.world_from_tip).unwrap();
-        let mut tick = |k: usize, env: &mut IdealEnv| {
-            env.read_state(&mut q, &mut qd);
-            update_kinematics(&model, &mut kin, &q, &qd);
-            analyze(&model, &kin, &params, &mut sdata);
-            let ctx = StepContext {
-                model: &model,
-                kin: &kin,
-                analysis: &sdata,
-                analysis_params: &params,
-                goal: &goal,
-                t: k as f64 * 1e-3,
-                dt: 1e-3,
-            };
-            let sol = ctrl.step(&ctx);
-            let cmd = match sol.kind {
-                CommandKind::JointTorque => Command::Torques(sol.command.as_slice()),
-                CommandKind::JointVelocity => Command::Velocities(sol.command.as_slice()),
-            };
-            let _ = env.apply(cmd);
-            let _ = env.step();
-            let _ = goal.sample(0.0);
-        };
-        for k in 0..50 {
-            tick(k, &mut env);
-        }
-        let before = ALLOCS.load(Ordering::Relaxed);
-        for k in 50..1050 {
-            tick(k, &mut env);
-        }
-        let after = ALLOCS.load(Ordering::Relaxed);
-        assert_eq!(
-            after - before,
-            0,
-            "{kind}: {} allocations in 1000 closed-loop steps",
-            after - before
-        );
+/// The allocation count at each percent of the run (index = percent done).
+static AT_PERCENT: [AtomicU64; 101] = [const { AtomicU64::new(u64::MAX) }; 101];
+
+fn progress(fraction: f64) {
+    let pct = (fraction * 100.0).round() as usize;
+    AT_PERCENT[pct.min(100)].store(ALLOCS.load(Ordering::Relaxed), Ordering::Relaxed);
+}
+
+/// Runs `label` and returns the allocations counted from 10 % to 100 % of the steps, with the
+/// percent windows in which they happened.
+fn allocations_after_warm_up(s: &Scenario, label: &str, out: Option<&Path>) -> (u64, Vec<usize>) {
+    for a in &AT_PERCENT {
+        a.store(u64::MAX, Ordering::Relaxed);
     }
+    let opts = RunOptions {
+        out: out.map(Path::to_path_buf),
+        progress: Some(&progress),
+        ..Default::default()
+    };
+    let r = run_one(s, label, &opts).expect("the run completes");
+    assert_eq!(r.summary.nan_count, 0, "{label}: NaN in the run");
+    let counts: Vec<u64> = AT_PERCENT
+        .iter()
+        .map(|a| a.load(Ordering::Relaxed))
+        .collect();
+    assert!(
+        counts[10..].iter().all(|c| *c != u64::MAX),
+        "{label}: a progress call is missing"
+    );
+    let windows: Vec<usize> = (11..=100).filter(|&p| counts[p] != counts[p - 1]).collect();
+    (counts[100] - counts[10], windows)
+}
+
+#[test]
+fn run_one_allocates_nothing_per_step_after_warm_up() {
+    let dir = target_dir().join("closed_loop_alloc");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut failures = Vec::new();
+    let mut runs = 0;
+    for (file, engines) in [
+        (
+            "scenarios/seed000_internal.toml",
+            &[Engine::Ideal, Engine::Rapier][..],
+        ),
+        ("scenarios/contact_wipe_table.toml", &[Engine::Rapier][..]),
+    ] {
+        let base = Scenario::from_file(&workspace_root().join(file)).unwrap();
+        for &engine in engines {
+            let mut s = base.clone();
+            s.sim.engine = engine;
+            s.sim.duration = s.sim.duration.min(2.0);
+            for label in s.labels() {
+                for record in [false, true] {
+                    let out = dir.join(format!("{label}.mcap"));
+                    let (n, windows) =
+                        allocations_after_warm_up(&s, &label, record.then_some(out.as_path()));
+                    runs += 1;
+                    println!("{file} {engine:?} {label} recording {record}: {n} allocations after warm-up");
+                    if n != 0 {
+                        failures.push(format!(
+                            "{file} {engine:?} {label} recording {record}: {n} allocations in percent windows {windows:?}"
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(runs >= 8, "only {runs} runs");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -19,19 +19,18 @@
 //! SINGULAR_LONG_RUN=1 cargo test -p singular-tests --test long_run -- --nocapture
 //! ```
 //!
-//! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is composed as
-//! `runner::run_one` composes it: read_state → update_kinematics → analyze → controller step →
-//! apply → step.
+//! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is the library's
+//! `controllers::ControlStack::tick`, as in `runner::run_one`: read_state → tick (kinematics,
+//! analysis, controller step) → apply → step.
 
 use std::time::Instant;
 
-use controllers::{CommandKind, StepContext, Trajectory};
-use kinematics::{mass_matrix, update_kinematics, DynamicsData, KinematicsData};
+use controllers::Trajectory;
+use kinematics::{mass_matrix, DynamicsData};
 use nalgebra::DVector;
-use runner::{prepare, Scenario, ShapeSpec};
+use runner::{build_stack, prepare, Scenario, ShapeSpec};
 use sim::{ContactBody, Environment, RapierEnv, RapierOptions};
 use singular_tests::workspace_root;
-use singularity::{analyze, AnalysisParams, SingularityData};
 
 const SCENARIO: &str = r#"
 version = 1
@@ -83,7 +82,6 @@ fn press_on_table_stays_stable_at_1khz() {
     let model = &p.model;
     let n = model.dof();
     let spec = &s.controllers["osc_type2"];
-    let mut ctrl = spec.build(model).expect("controller");
     let dt = s.sim.dt;
     let mut env = RapierEnv::new(
         &p.urdf.robot,
@@ -110,13 +108,9 @@ fn press_on_table_stays_stable_at_1khz() {
     env.set_state(&p.q0, &DVector::zeros(n)).expect("state");
 
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
-    let mut kin = KinematicsData::new(model);
     let mut dy = DynamicsData::new(model);
-    let mut sdata = SingularityData::new(model, ctrl.task());
-    let params = AnalysisParams::for_model(model);
     env.read_state(&mut q, &mut qd);
-    update_kinematics(model, &mut kin, &q, &qd);
-    let goal = s.goal.build(model, &kin.world_from_tip).expect("goal");
+    let mut stack = build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
     let hand = model.link_id("link6").expect("link6");
     let v_limits: Vec<f64> = model.joints().iter().map(|j| j.limits.velocity).collect();
 
@@ -155,33 +149,19 @@ fn press_on_table_stays_stable_at_1khz() {
                 "joint {j} velocity {v:.3} rad/s beyond its limit at t = {t:.3} s"
             );
         }
-        update_kinematics(model, &mut kin, &q, &qd);
-        analyze(model, &kin, &params, &mut sdata);
-        let ctx = StepContext {
-            model,
-            kin: &kin,
-            analysis: &sdata,
-            analysis_params: &params,
-            goal: &goal,
-            t,
-            dt,
-        };
-        let sol = ctrl.step(&ctx);
+        let sol = stack.tick(t, &q, &qd);
         assert!(
             sol.command.iter().all(|x| x.is_finite()),
             "non-finite command at t = {t:.3} s"
         );
         statuses.insert(sol.status.name());
-        let command = match sol.kind {
-            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
-            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
-        };
-        env.apply(command).expect("apply");
+        env.apply(sim::solution_command(sol)).expect("apply");
         env.step().expect("step");
+        let kin = stack.kinematics();
 
         if t >= settle {
             // kinetic energy ½ q̇ᵀ M q̇ at the measured state
-            mass_matrix(model, &kin, &mut dy);
+            mass_matrix(model, kin, &mut dy);
             let ke = 0.5 * qd.dot(&(&dy.mass_matrix * &qd));
             assert!(
                 ke.is_finite() && ke < KE_MAX,
@@ -191,7 +171,7 @@ fn press_on_table_stays_stable_at_1khz() {
             let p = kin.world_from_tip.translation.vector;
             let p_settled = *settled_at.get_or_insert(p);
             max_drift = max_drift.max((p - p_settled).norm());
-            max_err_after = max_err_after.max((goal.sample(t).position - p).norm());
+            max_err_after = max_err_after.max((stack.goal().sample(t).position - p).norm());
             // the hand on the table
             let mut f_hand = 0.0;
             let mut other = false;

@@ -5,7 +5,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use controllers::{CommandKind, ControllerSpec, GoalSpec, StepContext};
+use controllers::{CommandKind, ControlStack, ControllerSpec, GoalSpec};
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -70,22 +70,13 @@ fn check_state(
     for kind in ControllerSpec::KINDS {
         let spec: ControllerSpec =
             toml::from_str(&format!("kind = \"{kind}\"\n{task_toml}")).unwrap();
-        let Ok(mut ctrl) = spec.build(model) else {
+        let Ok(ctrl) = spec.build(model) else {
             continue;
         };
-        let mut sd = SingularityData::new(model, ctrl.task());
-        analyze(model, &kin, &params, &mut sd);
+        let mut stack = ControlStack::new(model, ctrl, goal.clone(), 1e-3).unwrap();
+        stack.tick(0.0, &q, &qd);
         for k in 0..3 {
-            let ctx = StepContext {
-                model,
-                kin: &kin,
-                analysis: &sd,
-                analysis_params: &params,
-                goal: &goal,
-                t: 0.1 * k as f64,
-                dt: 1e-3,
-            };
-            let sol = ctrl.step(&ctx);
+            let sol = stack.step_controller(0.1 * k as f64);
             prop_assert!(
                 sol.command.iter().all(|x| x.is_finite()),
                 "{kind}: non-finite command at {q:?}"

@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use controllers::{
-    dls, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile, StepContext, TaskMap,
+    dls, ControlStack, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile, TaskMap,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use kinematics::{update_kinematics, KinematicsData};
@@ -89,79 +89,45 @@ fn bench(c: &mut Criterion) {
             analyze(&model, &kin, &params, &mut data)
         })
     });
+    let stack_of = |kind: &str| {
+        let ctrl = ControllerSpec::default_for(kind)
+            .unwrap()
+            .build(&model)
+            .unwrap();
+        ControlStack::new(&model, ctrl, goal.clone(), 1e-3).unwrap()
+    };
     if std::env::var("STEP_ONLY").is_ok() {
-        update_kinematics(&model, &mut kin, &q, &qd);
-        analyze(&model, &kin, &params, &mut data);
         for kind in ControllerSpec::KINDS {
-            let mut ctrl = ControllerSpec::default_for(kind)
-                .unwrap()
-                .build(&model)
-                .unwrap();
+            let mut stack = stack_of(kind);
+            stack.tick(0.5, &q, &qd);
             g.bench_function(format!("{kind} step only"), |b| {
-                b.iter(|| {
-                    let ctx = StepContext {
-                        model: &model,
-                        kin: &kin,
-                        analysis: &data,
-                        analysis_params: &params,
-                        goal: &goal,
-                        t: 0.5,
-                        dt: 1e-3,
-                    };
-                    black_box(ctrl.step(&ctx).command[0])
-                })
+                b.iter(|| black_box(stack.step_controller(0.5).command[0]))
             });
         }
     }
     for kind in ControllerSpec::KINDS {
-        let mut ctrl = ControllerSpec::default_for(kind)
-            .unwrap()
-            .build(&model)
-            .unwrap();
+        let mut stack = stack_of(kind);
         let mut t = 0.0;
         g.bench_function(
             format!("{kind} full step (kinematics + analysis + step)"),
             |b| {
                 b.iter(|| {
-                    update_kinematics(&model, &mut kin, black_box(&q), black_box(&qd));
-                    analyze(&model, &kin, &params, &mut data);
-                    let ctx = StepContext {
-                        model: &model,
-                        kin: &kin,
-                        analysis: &data,
-                        analysis_params: &params,
-                        goal: &goal,
-                        t,
-                        dt: 1e-3,
-                    };
+                    let sol = stack.tick(t, black_box(&q), black_box(&qd));
                     t += 1e-6;
-                    black_box(ctrl.step(&ctx).command[0])
+                    black_box(sol.command[0])
                 })
             },
         );
     }
     // type-II in its internal (collapsed + potential gradient) mode, at the shoulder singularity
     let qi = DVector::from_vec(vec![0.2, 0.0, 0.1, -std::f64::consts::FRAC_PI_2, 0.3, 0.1]);
-    let mut ctrl = ControllerSpec::default_for("osc_type2")
-        .unwrap()
-        .build(&model)
-        .unwrap();
+    let mut stack = stack_of("osc_type2");
     let mut t = 0.0;
     g.bench_function("osc_type2 full step, internal mode", |b| {
         b.iter(|| {
-            update_kinematics(&model, &mut kin, black_box(&qi), black_box(&qd));
-            analyze(&model, &kin, &params, &mut data);
-            let ctx = StepContext {
-                model: &model,
-                kin: &kin,
-                analysis: &data,
-                analysis_params: &params,
-                goal: &goal,
-                t,
-                dt: 1e-3,
-            };
+            let sol = stack.tick(t, black_box(&qi), black_box(&qd));
             t += 1e-6;
-            black_box(ctrl.step(&ctx).command[0])
+            black_box(sol.command[0])
         })
     });
     g.finish();

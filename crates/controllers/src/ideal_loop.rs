@@ -457,45 +457,6 @@ impl IdealLoop {
     }
 }
 
-/// `(target pose, seed) => q`: damped Newton inverse kinematics of the tip pose (full 6-D task) from a seed; returns the
-/// solution when the residual is below `tol` (m / rad). Allocates; for setting up scenarios.
-pub fn inverse_kinematics(
-    model: &RobotModel,
-    target: &Isometry3<f64>,
-    seed: &DVector<f64>,
-    task: TaskSpace,
-    tol: f64,
-) -> Option<DVector<f64>> {
-    let map = crate::task::TaskMap::new(task);
-    let m = map.dim();
-    let n = model.dof();
-    let mut kin = KinematicsData::new(model);
-    let mut q = seed.clone();
-    let mut j = nalgebra::DMatrix::zeros(m, n);
-    let mut e = DVector::zeros(m);
-    let target_r = target.rotation.to_rotation_matrix();
-    for _ in 0..500 {
-        forward_kinematics(model, &mut kin, &q);
-        kinematics::tip_jacobian(model, &mut kin);
-        let p = kin.world_from_tip.translation.vector;
-        let r = kin.world_from_tip.rotation.to_rotation_matrix();
-        let ep = target.translation.vector - p;
-        let eo = crate::orientation::orientation_error(&r, &target_r);
-        let e6 = nalgebra::Vector6::new(ep.x, ep.y, ep.z, eo.x, eo.y, eo.z);
-        map.select(&e6, None, &mut e);
-        if e.norm() < tol {
-            return Some(q);
-        }
-        map.jacobian(&kin.jacobian, None, &mut j);
-        let jjt = &j * j.transpose() + nalgebra::DMatrix::identity(m, m) * 1e-6;
-        let step = j.transpose() * jjt.lu().solve(&e)?;
-        let s = step.norm();
-        let scale = if s > 0.2 { 0.2 / s } else { 1.0 };
-        q += step * scale;
-    }
-    None
-}
-
 /// The stand-in scenarios of math-spec §6.5 on the NTU arm (ideal variant; positions given in
 /// D-H frame 0 = link `base` and mapped to the world).
 pub mod stand_in {
@@ -503,7 +464,6 @@ pub mod stand_in {
         DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
     };
     use robot_model::RobotModel;
-    use singularity::TaskSpace;
 
     use crate::trajectory::{Goal, Line, MinJerk, OrientationProfile, Waypoints};
     use crate::ControllerError;
@@ -545,11 +505,14 @@ pub mod stand_in {
             UnitQuaternion::from_rotation_matrix(&r),
         );
         let seed = DVector::from_iterator(6, seed_deg.iter().map(|d| d.to_radians()));
-        super::inverse_kinematics(model, &target, &seed, TaskSpace::full(), 1e-12).ok_or_else(
-            || ControllerError::InvalidGoal {
-                reason: "stand-in scenario: IK did not converge".into(),
-            },
-        )
+        let (q, residual) = kinematics::solve_ik(model, &target, &seed, [true; 6]);
+        if residual < 1e-12 {
+            Ok(q)
+        } else {
+            Err(ControllerError::InvalidGoal {
+                reason: format!("stand-in scenario: IK did not converge (residual {residual:.1e})"),
+            })
+        }
     }
 
     /// **B (boundary)**: from p0 = p* − 0.15 r̂ (q0 = (0, 128.625°, 0, −87.134°, 0, 48.509°)) out

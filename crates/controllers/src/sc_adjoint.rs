@@ -33,11 +33,11 @@ use serde::{Deserialize, Serialize};
 use singularity::Svd;
 
 use crate::error::{at_least_one, non_negative, positive, positive_or_inf};
-use crate::jacobian_derivative::jacobian_directional;
 use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
 use crate::ControllerError;
+use kinematics::jacobian_directional;
 
 /// Parameters of `kind = "sc_adjoint"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -5,10 +5,10 @@
 mod common;
 
 use common::*;
-use controllers::jacobian_derivative::{jacobian_directional, jacobian_partial};
 use controllers::potential::{alignment_potential, PotentialWorkspace};
 use controllers::TaskMap;
 use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use kinematics::{jacobian_directional, jacobian_partial};
 use nalgebra::{DVector, Matrix6xX, Vector6};
 use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
 

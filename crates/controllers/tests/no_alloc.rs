@@ -1,5 +1,5 @@
-//! Pins P8: after construction, a control step — kinematics update, singularity analysis and
-//! the controller step — neither allocates nor panics, for every controller kind, over 1000
+//! Pins P8: after construction, a control tick (`ControlStack::tick`: kinematics update,
+//! singularity analysis and the controller step) neither allocates nor panics, for every controller kind, over 1000
 //! steps on the NTU arm whose state passes near and through the shoulder (q2 = 0), wrist
 //! (q5 = 90°) and boundary (q4 = 0) singularities. Also the ideal loop's tick (RK4 + stops).
 //!
@@ -13,9 +13,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
 use controllers::*;
-use kinematics::{update_kinematics, KinematicsData};
+use kinematics::KinematicsData;
 use nalgebra::{DVector, Rotation3, Vector3};
-use singularity::{analyze, AnalysisParams, SingularityData};
 
 struct Counting;
 
@@ -72,7 +71,6 @@ fn path(k: usize, n: usize) -> (DVector<f64>, DVector<f64>) {
 #[test]
 fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
     let model = ntu_ideal();
-    let params = AnalysisParams::for_model(&model);
     let mut kin = KinematicsData::new(&model);
     let (q0, _) = path(0, 1000);
     kinematics::forward_kinematics(&model, &mut kin, &q0);
@@ -118,26 +116,14 @@ fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
     let mut statuses = std::collections::BTreeSet::new();
     for kind in ControllerSpec::KINDS {
         let spec = ControllerSpec::default_for(kind).unwrap();
-        let mut ctrl = spec.build(&model).unwrap();
-        let mut data = SingularityData::new(&model, ctrl.task());
         for goal in &goals {
-            ctrl.reset();
+            let ctrl = spec.build(&model).unwrap();
+            let mut stack = ControlStack::new(&model, ctrl, goal.clone(), 1e-3).unwrap();
             let states: Vec<_> = (0..1000).map(|k| path(k, 1000)).collect();
             let mut seen = [false; 10];
             let ((), n) = armed(|| {
                 for (k, (q, qd)) in states.iter().enumerate() {
-                    update_kinematics(&model, &mut kin, q, qd);
-                    analyze(&model, &kin, &params, &mut data);
-                    let ctx = StepContext {
-                        model: &model,
-                        kin: &kin,
-                        analysis: &data,
-                        analysis_params: &params,
-                        goal,
-                        t: k as f64 * 1e-3,
-                        dt: 1e-3,
-                    };
-                    let sol = ctrl.step(&ctx);
+                    let sol = stack.tick(k as f64 * 1e-3, q, qd);
                     seen[sol.status.code() as usize] = true;
                     assert!(sol.command.iter().all(|x| x.is_finite()));
                 }

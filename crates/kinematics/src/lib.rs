@@ -28,7 +28,9 @@ mod crba;
 mod data;
 mod forward;
 mod forward_dynamics;
+mod inverse;
 mod jacobian;
+mod jacobian_derivative;
 mod rnea;
 mod spatial;
 
@@ -40,6 +42,8 @@ pub use forward_dynamics::{
     cholesky_factor, cholesky_in_place, cholesky_solve_in_place, forward_dynamics,
     NotPositiveDefinite,
 };
+pub use inverse::{solve_ik, solve_ik_multistart};
 pub use jacobian::{point_jacobian, tip_jacobian};
+pub use jacobian_derivative::{jacobian_derivative, jacobian_directional, jacobian_partial};
 pub use rnea::{coriolis_and_gravity, rnea};
 pub use spatial::{Twist, Wrench};

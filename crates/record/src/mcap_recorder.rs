@@ -302,11 +302,15 @@ impl<W: Write + Seek> McapRecorder<W> {
     }
 
     fn check_writable(&self) -> Result<(), RecordError> {
-        let target = self.target.clone();
+        // the target is cloned only into an error: this runs for every sample
         match self.phase {
             Phase::Open | Phase::Begun(_) => Ok(()),
-            Phase::Finished => Err(RecordError::AlreadyFinished { target }),
-            Phase::Failed => Err(RecordError::AfterFailure { target }),
+            Phase::Finished => Err(RecordError::AlreadyFinished {
+                target: self.target.clone(),
+            }),
+            Phase::Failed => Err(RecordError::AfterFailure {
+                target: self.target.clone(),
+            }),
         }
     }
 
@@ -572,14 +576,15 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError> {
         self.check_writable()?;
-        let target = self.target.clone();
         let t_ns = to_ns(sample.t)?;
         // Take the run out so `self` stays borrowable; it is put back on every path.
         let mut run = match std::mem::replace(&mut self.phase, Phase::Open) {
             Phase::Begun(run) => run,
             other => {
                 self.phase = other;
-                return Err(RecordError::NotStarted { target });
+                return Err(RecordError::NotStarted {
+                    target: self.target.clone(),
+                });
             }
         };
         let res = check_shape(&run, sample).and_then(|()| {
@@ -589,16 +594,16 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             }
             let Some(w) = self.writer.as_mut() else {
                 return Err(RecordError::AlreadyFinished {
-                    target: target.clone(),
+                    target: self.target.clone(),
                 });
             };
-            write_sample(w, &target, &self.options, &mut run, sample, t_ns)?;
+            write_sample(w, &self.target, &self.options, &mut run, sample, t_ns)?;
             if let Some(dt) = self.options.flush_interval_s {
                 let interval_ns = (dt * 1e9).round() as u64;
                 if t_ns >= run.last_flush_ns.saturating_add(interval_ns) {
                     run.last_flush_ns = t_ns;
                     w.flush().map_err(|source| RecordError::Mcap {
-                        target: target.clone(),
+                        target: self.target.clone(),
                         what: "flush".to_owned(),
                         source,
                     })?;
@@ -625,12 +630,13 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
     fn log(&mut self, t: f64, level: LogLevel, text: &str) -> Result<(), RecordError> {
         self.check_writable()?;
-        let target = self.target.clone();
         let t_ns = to_ns(t)?;
         let (Phase::Begun(run), Some(w)) = (&mut self.phase, self.writer.as_mut()) else {
-            return Err(RecordError::NotStarted { target });
+            return Err(RecordError::NotStarted {
+                target: self.target.clone(),
+            });
         };
-        let res = write_log(w, &target, run, t_ns, level, text);
+        let res = write_log(w, &self.target, run, t_ns, level, text);
         if res.is_err() {
             self.phase = Phase::Failed;
         }

@@ -1,7 +1,7 @@
 //! The closed loop of one 1 kHz control tick on the NTU arm (`robots/ntu_arm/ntu_arm.urdf`,
-//! offset variant) in rapier, composed as `runner::run_one` composes it
-//! (crates/runner/src/run.rs): `read_state` → `update_kinematics` → `analyze` → `osc_type2`
-//! step → `apply` → rapier step (4 substeps, the default) → contacts → record.
+//! offset variant) in rapier, with the pieces `runner::run_one` uses (crates/runner/src/run.rs):
+//! `read_state` → `ControlStack::tick` (kinematics, analysis, `osc_type2` step) → `apply` →
+//! rapier step (4 substeps, the default) → contacts → `RecordingSampler` → record.
 //!
 //! Two states, each kept alive by the loop itself (the arm is controlled while measured):
 //! * `free`: osc_type2 holds q = (0, 60°, 0, −90°, 0, 0) in the air, gravity on, no contact;
@@ -31,18 +31,15 @@ use std::io::Cursor;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use controllers::{CommandKind, Controller, ControllerSpec, Goal, StepContext, Trajectory};
+use controllers::{ControlStack, ControllerSpec, Trajectory};
 use criterion::{criterion_group, criterion_main, Criterion};
-use kinematics::{update_kinematics, world_from_link, KinematicsData};
+use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use record::{
-    ContactSample, FrameEdge, HealthCounters, McapOptions, McapRecorder, RecordRate, Recorder,
-    RecordingHeader, Sample, SingularitySample, TrackingError,
+    FrameEdge, HealthCounters, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
 };
-use robot_model::RobotModel;
-use runner::{prepare, Scenario, ShapeSpec};
+use runner::{collect_arm_contacts, prepare, RecordingSampler, Scenario, ShapeSpec, StepView};
 use sim::{Environment, RapierEnv, RapierOptions};
-use singularity::{analyze, AnalysisParams, SingularityData};
 
 const FREE: &str = r#"
 version = 1
@@ -102,24 +99,14 @@ enum Part {
 
 /// One closed loop: the scenario's arm, environment, controller and every per-tick buffer.
 struct Loop {
-    model: RobotModel,
     env: RapierEnv,
-    ctrl: Box<dyn Controller>,
-    kin: KinematicsData,
-    sdata: SingularityData,
-    params: AnalysisParams,
-    goal: Goal,
+    stack: ControlStack,
     q: DVector<f64>,
     qd: DVector<f64>,
     dt: f64,
     k: u64,
     header: RecordingHeader,
-    fixed_frames: Vec<Isometry3<f64>>,
-    link_poses: Vec<Isometry3<f64>>,
-    frame_tf: Vec<Isometry3<f64>>,
-    contact_samples: Vec<ContactSample>,
-    sigma_raw: Vec<f64>,
-    sigma_scaled: Vec<f64>,
+    sampler: RecordingSampler,
     health: HealthCounters,
     /// [every step, 100 Hz]
     recorders: [McapRecorder<Cursor<Vec<u8>>>; 2],
@@ -155,8 +142,6 @@ impl Loop {
         let model = p.model.clone();
         let n = model.dof();
         let spec = &s.controllers["osc_type2"];
-        let ctrl = spec.build(&model).expect("controller");
-        let task = ctrl.task();
         let mut env = RapierEnv::new(
             &p.urdf.robot,
             &model,
@@ -197,12 +182,10 @@ impl Loop {
             fixed_frames.push(pose);
         }
         env.set_state(&p.q0, &DVector::zeros(n)).expect("state");
-        let mut kin = KinematicsData::new(&model);
         let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
         env.read_state(&mut q, &mut qd);
-        update_kinematics(&model, &mut kin, &q, &qd);
-        let goal = s.goal.build(&model, &kin.world_from_tip).expect("goal");
-        let m = task.dim().min(n);
+        let stack = runner::build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
+        let m = stack.analysis().report.raw.sigma.len();
         let header = RecordingHeader {
             urdf_text: p.urdf.text.clone(),
             env_urdf_text: runner::obstacles_urdf(&s),
@@ -217,27 +200,17 @@ impl Loop {
             ..Default::default()
         };
         let recorders = [new_recorder(&header, 0), new_recorder(&header, 1)];
-        let nf = header.frames.len();
+        let sampler = RecordingSampler::new(&model, &header, fixed_frames, m);
         Loop {
-            sdata: SingularityData::new(&model, task),
-            params: AnalysisParams::for_model(&model),
-            link_poses: vec![Isometry3::identity(); links.len()],
-            frame_tf: vec![Isometry3::identity(); nf],
-            contact_samples: Vec::with_capacity(64),
-            sigma_raw: vec![0.0; m],
-            sigma_scaled: vec![0.0; m],
-            health: HealthCounters::default(),
-            model,
             env,
-            ctrl,
-            kin,
-            goal,
+            stack,
             q,
             qd,
             dt: s.sim.dt,
             k: 0,
             header,
-            fixed_frames,
+            sampler,
+            health: HealthCounters::default(),
             recorders,
             recorded: [0, 0],
             contact_steps: 0,
@@ -254,28 +227,14 @@ impl Loop {
         self.env.read_state(&mut self.q, &mut self.qd);
         // kinematics, analysis, control
         let t0 = Instant::now();
-        update_kinematics(&self.model, &mut self.kin, &self.q, &self.qd);
-        analyze(&self.model, &self.kin, &self.params, &mut self.sdata);
-        let ctx = StepContext {
-            model: &self.model,
-            kin: &self.kin,
-            analysis: &self.sdata,
-            analysis_params: &self.params,
-            goal: &self.goal,
-            t,
-            dt: self.dt,
-        };
-        let sol = self.ctrl.step(&ctx);
+        self.stack.tick(t, &self.q, &self.qd);
         let control = t0.elapsed();
+        let sol = self.stack.solution();
         if sol.diagnostics.saturated {
             self.health.saturations += 1;
         }
         // actuate
-        let command = match sol.kind {
-            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
-            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
-        };
-        let act = self.env.apply(command).expect("apply");
+        let act = self.env.apply(sim::solution_command(sol)).expect("apply");
         if act.clamped > 0 {
             self.health.saturations += 1;
         }
@@ -285,21 +244,8 @@ impl Loop {
         black_box(self.env.step().expect("step"));
         let rapier = t1.elapsed();
         // contacts (run_one gathers them every step, recording or not)
-        self.contact_samples.clear();
-        for c in self.env.contacts() {
-            if let Some(link) = c.link() {
-                if self.contact_samples.len() < self.contact_samples.capacity() {
-                    self.contact_samples.push(ContactSample {
-                        link: link.index(),
-                        point_world: c.point_world,
-                        normal_world: c.normal_world,
-                        depth: c.depth,
-                        force: c.force,
-                    });
-                }
-            }
-        }
-        if !self.contact_samples.is_empty() {
+        collect_arm_contacts(self.env.contacts(), &mut self.sampler.contacts);
+        if !self.sampler.contacts.is_empty() {
             self.contact_steps += 1;
         }
         let mut record = Duration::ZERO;
@@ -332,68 +278,33 @@ impl Loop {
         }
     }
 
-    /// The recording block of `run_one`: our frames, σ, errors, contacts → one MCAP sample.
+    /// The recording block of `run_one`: the runner's sampler → one MCAP sample.
     fn record_sample(&mut self, t: f64, status: controllers::Status, which: usize) {
-        let model = &self.model;
-        for (pose, link) in self.link_poses.iter_mut().zip(model.link_ids()) {
-            *pose = world_from_link(model, &self.kin, link);
-        }
-        let nl = self.link_poses.len();
-        for (i, tf) in self.frame_tf.iter_mut().enumerate() {
-            *tf = if i + 1 < nl {
-                self.link_poses[i].inverse() * self.link_poses[i + 1]
-            } else {
-                self.fixed_frames
-                    .get(i + 1 - nl)
-                    .copied()
-                    .unwrap_or_else(Isometry3::identity)
-            };
-        }
-        let r = &self.sdata.report;
-        for (dst, src) in self.sigma_raw.iter_mut().zip(r.raw.sigma.iter()) {
-            *dst = *src;
-        }
-        for (dst, src) in self.sigma_scaled.iter_mut().zip(r.scaled.sigma.iter()) {
-            *dst = *src;
-        }
-        let reference = self.goal.sample(t);
-        let pe = reference.position - self.kin.world_from_tip.translation.vector;
-        let oe = controllers::orientation_error(
-            &self.kin.world_from_tip.rotation.to_rotation_matrix(),
-            &reference.rotation,
-        );
-        let sol = self.ctrl.solution();
-        let tau: &[f64] = self.env.applied_torques().unwrap_or(sol.command.as_slice());
-        let desired = Isometry3::from_parts(
-            Translation3::from(reference.position),
-            UnitQuaternion::from_rotation_matrix(&reference.rotation),
-        );
-        let sample = Sample {
+        let stack = &self.stack;
+        let reference = stack.goal().sample(t);
+        let sol = stack.solution();
+        let view = StepView {
             t,
-            q: self.q.as_slice(),
-            qd: self.qd.as_slice(),
-            tau,
-            frame_transforms: &self.frame_tf,
-            tip_desired: Some(desired),
-            singularity: SingularitySample {
-                singular_values: &self.sigma_raw,
-                singular_values_scaled: &self.sigma_scaled,
-                sigma_min: r.sigma_min,
-                sigma_min_scaled: r.sigma_min_scaled,
-                manipulability: r.manipulability,
-                condition_number: r.condition_number,
-                det_j: r.det,
-                region_code: status.code() as i32,
-                region: status.name(),
-            },
-            tracking: TrackingError {
-                position: pe,
-                orientation: oe,
-            },
-            contacts: &self.contact_samples,
+            q: &self.q,
+            qd: &self.qd,
+            tau: self.env.applied_torques().unwrap_or(sol.command.as_slice()),
+            desired: Isometry3::from_parts(
+                Translation3::from(reference.position),
+                UnitQuaternion::from_rotation_matrix(&reference.rotation),
+            ),
+            error: stack.pose_error(&reference),
+            status,
             health: self.health,
         };
-        self.recorders[which].record(&sample).expect("record");
+        self.sampler
+            .record(
+                &mut self.recorders[which],
+                stack.model(),
+                stack.kinematics(),
+                &stack.analysis().report,
+                &view,
+            )
+            .expect("record");
         self.recorded[which] += 1;
     }
 
@@ -514,29 +425,21 @@ fn controller_steps(c: &mut Criterion) {
     ))
     .expect("goal");
     let goal = spec.build(&model, &kin.world_from_tip).expect("goal");
-    let params = AnalysisParams::for_model(&model);
     let mut g = c.benchmark_group("closed_loop/controller");
     for kind in ControllerSpec::KINDS {
         let spec = ControllerSpec::default_for(kind).expect("kind");
-        let mut ctrl = spec.build(&model).expect("build");
-        let mut data = SingularityData::new(&model, ctrl.task());
+        let ctrl = spec.build(&model).expect("build");
+        let mut stack = ControlStack::new(&model, ctrl, goal.clone(), 1e-3).expect("stack");
         let mut k = 0usize;
         g.bench_function(kind, |b| {
             b.iter(|| {
                 k = (k + 1) % states.len();
                 let (q, qd) = &states[k];
-                update_kinematics(&model, &mut kin, black_box(q), black_box(qd));
-                analyze(&model, &kin, &params, &mut data);
-                let ctx = StepContext {
-                    model: &model,
-                    kin: &kin,
-                    analysis: &data,
-                    analysis_params: &params,
-                    goal: &goal,
-                    t: k as f64 * 1e-3,
-                    dt: 1e-3,
-                };
-                black_box(ctrl.step(&ctx).command[0])
+                black_box(
+                    stack
+                        .tick(k as f64 * 1e-3, black_box(q), black_box(qd))
+                        .command[0],
+                )
             })
         });
     }

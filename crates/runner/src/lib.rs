@@ -8,8 +8,8 @@
 
 mod compare;
 mod expect;
-mod ik;
 mod map;
+mod observe;
 mod quickbench;
 mod report;
 mod run;
@@ -18,17 +18,17 @@ mod trace;
 
 pub use compare::{compare, CompareOutput};
 pub use expect::check_expectations;
-pub use ik::solve_ik;
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
+pub use observe::{collect_arm_contacts, RecordingSampler, StepView};
 pub use quickbench::{quick_bench, BenchLine};
 pub use report::{markdown_table, write_report, ReportRun};
 pub use run::{
-    check_buildable, exit_errors, is_handling, obstacles_urdf, prepare, recording_path, run_one,
-    Prepared, RunOptions, RunOutput,
+    build_stack, check_buildable, exit_errors, is_handling, obstacles_urdf, prepare,
+    recording_path, run_one, Prepared, RunOptions, RunOutput,
 };
 pub use scenario::{
     Engine, Expectations, ObstacleSpec, RecordingSpec, RobotSpec, Scenario, ShapeSpec, SimSpec,
-    TaskKind, SCENARIO_VERSION,
+    SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 

@@ -5,7 +5,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use controllers::{ControllerSpec, StepContext};
+use controllers::{ControlStack, ControllerSpec};
 use kinematics::{
     bias_acceleration, coriolis_and_gravity, forward_kinematics, mass_matrix, rnea, tip_jacobian,
     update_kinematics, DynamicsData, KinematicsData,
@@ -98,51 +98,34 @@ pub fn quick_bench(
             field: "bench goal".into(),
             message: e.to_string(),
         })?;
-    let goal = goal_spec
-        .build(model, &kin.world_from_tip)
-        .map_err(|e| RunnerError::Invalid {
-            field: "bench goal".into(),
-            message: e.to_string(),
-        })?;
-    for kind in [
-        "pinv",
-        "dls",
-        "dls_variable",
-        "sr_inverse",
-        "dls_selective",
-        "svf",
-        "sc_adjoint",
-        "virtual_control",
-        "osc",
-        "osc_dls",
-        "osc_svf",
-        "osc_type2",
-    ] {
-        let spec: ControllerSpec = match toml::from_str(&format!("kind = \"{kind}\"")) {
-            Ok(s) => s,
-            Err(_) => continue,
-        };
-        let Ok(mut ctrl) = spec.build(model) else {
+    for kind in ControllerSpec::KINDS {
+        let Some(spec) = ControllerSpec::default_for(kind) else {
             continue;
         };
+        let Ok(mut stack) = ControlStack::from_specs(model, &spec, &goal_spec, &q, 1e-3) else {
+            continue;
+        };
+        stack.tick(0.0, &q, &qd);
         let mut t = 0.0;
         out.push(time(
             &format!("step/{kind} (controller only)"),
             budget_s,
             || {
-                let ctx = StepContext {
-                    model,
-                    kin: &kin,
-                    analysis: &sdata,
-                    analysis_params: &params,
-                    goal: &goal,
-                    t,
-                    dt: 1e-3,
-                };
-                black_box(ctrl.step(&ctx));
+                black_box(stack.step_controller(t));
                 t += 1e-3;
             },
         ));
+        if kind == "osc_type2" {
+            let mut t = 0.0;
+            out.push(time(
+                "tick/osc_type2 (kinematics + analysis + controller)",
+                budget_s,
+                || {
+                    black_box(stack.tick(t, black_box(&q), black_box(&qd)));
+                    t += 1e-3;
+                },
+            ));
+        }
     }
     // engines
     let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions { dt: 1e-3 })?;

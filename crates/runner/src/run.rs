@@ -5,18 +5,16 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use controllers::{CommandKind, Controller, ModeTracker, StepContext, Trajectory};
-use kinematics::{update_kinematics, world_from_link, KinematicsData};
+use controllers::{world_from_tip_at, ControlStack, StackError, Trajectory};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use record::{
-    ContactSample, FrameEdge, HealthCounters, LogLevel, McapOptions, McapRecorder, RecordRate,
-    Recorder, RecordingHeader, Sample, SingularitySample, TrackingError,
+    FrameEdge, LogLevel, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
 };
 use robot_model::{ModelOptions, RobotModel, UrdfSource};
-use singularity::{analyze, AnalysisParams, Region, SingularityData};
 
+use crate::observe::{collect_arm_contacts, RecordingSampler, StepView, SummaryObserver};
 use crate::scenario::{Engine, Scenario, ShapeSpec};
-use crate::trace::{ModeChange, SummaryAccumulator, Trace};
+use crate::trace::Trace;
 use crate::RunnerError;
 
 /// Options of one run.
@@ -94,11 +92,9 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
     }
     let mut q0 = DVector::from_vec(q0);
     if s.sim.start_on_goal {
-        let mut kin = KinematicsData::new(&model);
-        update_kinematics(&model, &mut kin, &q0, &DVector::zeros(n));
         let goal = s
             .goal
-            .build(&model, &kin.world_from_tip)
+            .build(&model, &world_from_tip_at(&model, &q0))
             .map_err(|e| ctrl_err(s, "goal", e))?;
         let r = goal.sample(0.0);
         let target = Isometry3::from_parts(
@@ -106,7 +102,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
             UnitQuaternion::from_rotation_matrix(&r.rotation),
         );
         let (q, residual) =
-            crate::ik::solve_ik_multistart(&model, &target, &q0, s.robot.task.task_space().rows);
+            kinematics::solve_ik_multistart(&model, &target, &q0, s.robot.task.task_space().rows);
         if !(residual < 1e-6) {
             return Err(RunnerError::Scenario {
                 file: s.source.display().to_string(),
@@ -121,14 +117,11 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
 /// Checks that the robot loads and every controller and the goal build (for `validate`).
 pub fn check_buildable(s: &Scenario) -> Result<(), RunnerError> {
     let p = prepare(s)?;
-    let mut kin = KinematicsData::new(&p.model);
-    update_kinematics(&p.model, &mut kin, &p.q0, &DVector::zeros(p.model.dof()));
     s.goal
-        .build(&p.model, &kin.world_from_tip)
+        .build(&p.model, &world_from_tip_at(&p.model, &p.q0))
         .map_err(|e| ctrl_err(s, "goal", e))?;
     for (label, spec) in &s.controllers {
-        spec.build(&p.model)
-            .map_err(|e| ctrl_err(s, &format!("controllers.{label}"), e))?;
+        build_stack(s, &p, label, spec, &p.q0)?;
     }
     if s.sim.engine == Engine::Ideal && !s.obstacles.is_empty() {
         return Err(RunnerError::Scenario {
@@ -265,7 +258,52 @@ fn header(
     (h, fixed)
 }
 
-/// Runs scenario `s` under the controller labelled `label`.
+/// Opens the MCAP recorder of `opts.out` (creating its directory), or the no-op recorder.
+fn open_recorder(s: &Scenario, opts: &RunOptions<'_>) -> Result<Box<dyn Recorder>, RunnerError> {
+    let Some(path) = &opts.out else {
+        return Ok(Box::new(()));
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| RunnerError::Output {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    let rate = match s.recording.as_ref().and_then(|r| r.rate_hz) {
+        Some(hz) => RecordRate::Hz(hz),
+        None => RecordRate::EveryStep,
+    };
+    Ok(Box::new(McapRecorder::create(
+        path,
+        McapOptions {
+            rate,
+            ..Default::default()
+        },
+    )?))
+}
+
+/// Builds the control stack of controller `label` for the prepared scenario, starting at the
+/// engine's state `q0`.
+pub fn build_stack(
+    s: &Scenario,
+    p: &Prepared,
+    label: &str,
+    spec: &controllers::ControllerSpec,
+    q0: &DVector<f64>,
+) -> Result<ControlStack, RunnerError> {
+    ControlStack::from_specs(&p.model, spec, &s.goal, q0, s.sim.dt).map_err(|e| match e {
+        StackError::Controller(e) => ctrl_err(s, &format!("controllers.{label}"), e),
+        StackError::Goal(e) => ctrl_err(s, "goal", e),
+        e => ctrl_err(s, "sim", e),
+    })
+}
+
+fn all_finite(v: &DVector<f64>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Runs scenario `s` under the controller labelled `label`: the stack's tick, the engine, and
+/// the observers (summary and trace, contacts, recording sampler).
 pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOutput, RunnerError> {
     let spec = s
         .controllers
@@ -281,259 +319,97 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
     let p = prepare(s)?;
     let model = &p.model;
     let n = model.dof();
-    let mut ctrl: Box<dyn Controller> = spec
-        .build(model)
-        .map_err(|e| ctrl_err(s, &format!("controllers.{label}"), e))?;
-    let task = ctrl.task();
     let mut env = build_env(s, &p)?;
 
     // buffers, sized once
     let mut q = DVector::zeros(n);
     let mut qd = DVector::zeros(n);
-    let mut kin = KinematicsData::new(model);
-    let mut sdata = SingularityData::new(model, task);
-    let params = AnalysisParams::for_model(model);
     env.read_state(&mut q, &mut qd);
-    update_kinematics(model, &mut kin, &q, &qd);
-    let goal = s
-        .goal
-        .build(model, &kin.world_from_tip)
-        .map_err(|e| ctrl_err(s, "goal", e))?;
-    let m = task.dim().min(n);
+    let mut stack = build_stack(s, &p, label, spec, &q)?;
+    let m = stack.analysis().report.raw.sigma.len();
     let steps = s.steps();
-    let mut trace = if opts.keep_trace {
-        Trace::with_capacity(steps, n)
-    } else {
-        Trace::default()
-    };
-    let mut contact_force = Vec::with_capacity(if s.obstacles.is_empty() { 0 } else { steps });
-    let mut acc = SummaryAccumulator::new(label);
-    let mut modes = ModeTracker::default();
-    let mut link_poses = vec![Isometry3::identity(); model.links().len()];
+    let mut obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
     let (hdr, fixed_frames) = header(s, &p, label, spec, m);
-    let mut frame_tf: Vec<Isometry3<f64>> = vec![Isometry3::identity(); hdr.frames.len()];
-    let mut contact_samples: Vec<ContactSample> = Vec::with_capacity(64);
-    let mut sigma_raw = vec![0.0; m];
-    let mut sigma_scaled = vec![0.0; m];
-    let mut health = HealthCounters::default();
-
-    // recorder
-    let mut recorder: Box<dyn Recorder> = match &opts.out {
-        Some(path) => {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|e| RunnerError::Output {
-                    path: dir.display().to_string(),
-                    message: e.to_string(),
-                })?;
-            }
-            let rate = match s.recording.as_ref().and_then(|r| r.rate_hz) {
-                Some(hz) => RecordRate::Hz(hz),
-                None => RecordRate::EveryStep,
-            };
-            Box::new(McapRecorder::create(
-                path,
-                McapOptions {
-                    rate,
-                    ..Default::default()
-                },
-            )?)
-        }
-        None => Box::new(()),
-    };
+    let mut sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
+    let mut log_line = String::with_capacity(128);
+    let mut recorder = open_recorder(s, opts)?;
     recorder.begin(&hdr)?;
 
     let started = Instant::now();
     let dt = s.sim.dt;
     let mut last_progress = 0usize;
-    let mut final_status = String::from("not_started");
+    let mut final_status: &'static str = "not_started";
     let mut stop_error: Option<RunnerError> = None;
     for k in 0..steps {
         if opts.interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-            acc.summary.interrupted = true;
+            obs.summary_mut().interrupted = true;
             break;
         }
         let t = k as f64 * dt;
         // sense
         env.read_state(&mut q, &mut qd);
-        if q.iter().chain(qd.iter()).any(|x| !x.is_finite()) {
-            acc.summary.nan_count += 1;
-            final_status = "non_finite_state".into();
+        if !(all_finite(&q) && all_finite(&qd)) {
+            obs.summary_mut().nan_count += 1;
+            final_status = "non_finite_state";
             break;
         }
-        for (j, joint) in model.joints().iter().enumerate() {
-            let l = &joint.limits;
-            if q[j] < l.lower - 1e-3 || q[j] > l.upper + 1e-3 || qd[j].abs() > l.velocity * 1.001 {
-                acc.summary.limit_violations += 1;
+        obs.check_limits(model, &q, &qd);
+        // kinematics, analysis, control
+        stack.tick(t, &q, &qd);
+        let sol = stack.solution();
+        if !all_finite(&sol.command) {
+            obs.summary_mut().nan_count += 1;
+            final_status = "non_finite_command";
+            break;
+        }
+        let reference = stack.goal().sample(t);
+        let (pe, oe) = stack.pose_error(&reference);
+        let report = &stack.analysis().report;
+        if let Some(tr) = obs.after_tick(model, t, dt, sol, &q, &qd, (&pe, &oe), report) {
+            use std::fmt::Write as _;
+            log_line.clear();
+            let from = tr.from.map_or("start", |f| f.name());
+            let _ = write!(log_line, "{label}: {from} -> {}", tr.to.name());
+            let _ = recorder.log(t, LogLevel::Info, &log_line);
+        }
+        // actuate
+        match env.apply(sim::solution_command(sol)) {
+            Ok(act) if act.clamped > 0 => obs.clamped(),
+            Ok(_) => {}
+            Err(e) => {
+                stop_error = Some(e.into());
                 break;
             }
         }
-        // kinematics, analysis
-        update_kinematics(model, &mut kin, &q, &qd);
-        analyze(model, &kin, &params, &mut sdata);
-        // control
-        let ctx = StepContext {
-            model,
-            kin: &kin,
-            analysis: &sdata,
-            analysis_params: &params,
-            goal: &goal,
-            t,
-            dt,
-        };
-        let sol = ctrl.step(&ctx);
-        if sol.command.iter().any(|x| !x.is_finite()) {
-            acc.summary.nan_count += 1;
-            final_status = "non_finite_command".into();
-            break;
-        }
-        let status = sol.status;
-        if sol.diagnostics.saturated {
-            health.saturations += 1;
-        }
-        if let Some(tr) = modes.update(status) {
-            let from = tr.from.map_or("start", |f| f.name());
-            if tr.from.is_some() {
-                acc.summary.mode_changes.push(ModeChange {
-                    t,
-                    from: from.to_string(),
-                    to: tr.to.name().to_string(),
-                });
-                let _ = recorder.log(
-                    t,
-                    LogLevel::Info,
-                    &format!("{label}: {from} -> {}", tr.to.name()),
-                );
-            }
-        }
-        let handling = is_handling(status);
-        // actuate
-        let command = match sol.kind {
-            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
-            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
-        };
-        let act = env.apply(command)?;
-        if act.clamped > 0 {
-            acc.summary.limit_violations += 1;
-            health.saturations += 1;
-        }
-        for (j, c) in sol.command.iter().enumerate() {
-            match sol.kind {
-                CommandKind::JointTorque => {
-                    acc.summary.max_torque = acc
-                        .summary
-                        .max_torque
-                        .max(c.abs().min(model.joints()[j].limits.effort))
-                }
-                CommandKind::JointVelocity => {}
-            }
-        }
-        for v in qd.iter() {
-            acc.summary.max_joint_velocity = acc.summary.max_joint_velocity.max(v.abs());
-        }
-        // errors (world frame)
-        let reference = goal.sample(t);
-        let pe = reference.position - kin.world_from_tip.translation.vector;
-        let oe = controllers::orientation_error(
-            &kin.world_from_tip.rotation.to_rotation_matrix(),
-            &reference.rotation,
-        );
-        let r = &sdata.report;
-        let in_region = r.classification.region != Region::Regular;
-        acc.add(pe.norm(), oe.norm(), r.sigma_min_scaled, in_region, dt);
-        if opts.keep_trace {
-            trace.t.push(t);
-            trace.position_error.push([pe.x, pe.y, pe.z]);
-            trace.orientation_error.push([oe.x, oe.y, oe.z]);
-            trace.sigma_min_scaled.push(r.sigma_min_scaled);
-            for (j, qj) in trace.q.iter_mut().enumerate() {
-                qj.push(q[j]);
-            }
-            for (j, e) in trace.effort.iter_mut().enumerate() {
-                e.push(sol.command.get(j).copied().unwrap_or(0.0));
-            }
-            trace.in_singular_region.push(in_region);
-            trace.handling.push(handling);
-        }
-        final_status = status.name().to_string();
+        final_status = sol.status.name();
         // physics step
         if let Err(e) = env.step() {
-            acc.summary.nan_count += 1;
-            final_status = "engine_error".into();
+            obs.summary_mut().nan_count += 1;
+            final_status = "engine_error";
             stop_error = Some(e.into());
             break;
         }
-        // record (after the step, observing only)
-        let mut force_sum = 0.0;
-        contact_samples.clear();
-        for c in env.contacts() {
-            if let Some(link) = c.link() {
-                force_sum += c.force;
-                if contact_samples.len() < contact_samples.capacity() {
-                    contact_samples.push(ContactSample {
-                        link: link.index(),
-                        point_world: c.point_world,
-                        normal_world: c.normal_world,
-                        depth: c.depth,
-                        force: c.force,
-                    });
-                }
-            }
-        }
+        // observe the result (after the step)
+        let force_sum = collect_arm_contacts(env.contacts(), &mut sampler.contacts);
         if !s.obstacles.is_empty() {
-            contact_force.push(force_sum);
+            obs.contact_force.push(force_sum);
         }
         if opts.out.is_some() {
-            // frames from OUR kinematics of the measured q (one kinematics)
-            for (pose, link) in link_poses.iter_mut().zip(model.link_ids()) {
-                *pose = world_from_link(model, &kin, link);
-            }
-            for (i, tf) in frame_tf.iter_mut().enumerate() {
-                *tf = if i + 1 < link_poses.len() {
-                    link_poses[i].inverse() * link_poses[i + 1]
-                } else {
-                    fixed_frames
-                        .get(i + 1 - link_poses.len())
-                        .copied()
-                        .unwrap_or_else(Isometry3::identity)
-                };
-            }
-            for (dst, src) in sigma_raw.iter_mut().zip(r.raw.sigma.iter()) {
-                *dst = *src;
-            }
-            for (dst, src) in sigma_scaled.iter_mut().zip(r.scaled.sigma.iter()) {
-                *dst = *src;
-            }
-            let tau_applied: &[f64] = env.applied_torques().unwrap_or(sol.command.as_slice());
-            let desired = Isometry3::from_parts(
-                Translation3::from(reference.position),
-                UnitQuaternion::from_rotation_matrix(&reference.rotation),
-            );
-            let sample = Sample {
+            let view = StepView {
                 t,
-                q: q.as_slice(),
-                qd: qd.as_slice(),
-                tau: tau_applied,
-                frame_transforms: &frame_tf,
-                tip_desired: Some(desired),
-                singularity: SingularitySample {
-                    singular_values: &sigma_raw,
-                    singular_values_scaled: &sigma_scaled,
-                    sigma_min: r.sigma_min,
-                    sigma_min_scaled: r.sigma_min_scaled,
-                    manipulability: r.manipulability,
-                    condition_number: r.condition_number,
-                    det_j: r.det,
-                    region_code: status.code() as i32,
-                    region: status.name(),
-                },
-                tracking: TrackingError {
-                    position: pe,
-                    orientation: oe,
-                },
-                contacts: &contact_samples,
-                health,
+                q: &q,
+                qd: &qd,
+                tau: env.applied_torques().unwrap_or(sol.command.as_slice()),
+                desired: Isometry3::from_parts(
+                    Translation3::from(reference.position),
+                    UnitQuaternion::from_rotation_matrix(&reference.rotation),
+                ),
+                error: (pe, oe),
+                status: sol.status,
+                health: obs.health,
             };
-            if let Err(e) = recorder.record(&sample) {
+            let kin = stack.kinematics();
+            if let Err(e) = sampler.record(recorder.as_mut(), model, kin, report, &view) {
                 stop_error = Some(e.into());
                 break;
             }
@@ -546,8 +422,8 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             }
         }
     }
-    let mut summary = acc.finish();
-    summary.final_status = final_status;
+    let (mut summary, trace, contact_force) = obs.finish();
+    summary.final_status = final_status.to_string();
     summary.wall_time_s = started.elapsed().as_secs_f64();
     summary.exit_errors = exit_errors(&trace, 0.02);
     summary.initial_q = p.q0.iter().copied().collect();

@@ -58,28 +58,7 @@ pub struct RobotSpec {
     pub tip: Option<String>,
     /// Task rows: `full` (6) or `planar` (x, y, yaw).
     #[serde(default)]
-    pub task: TaskKind,
-}
-
-/// Task-space selection.
-#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum TaskKind {
-    /// All six rows.
-    #[default]
-    Full,
-    /// (v_x, v_y, ω_z).
-    Planar,
-}
-
-impl TaskKind {
-    /// The analysis task space.
-    pub fn task_space(self) -> singularity::TaskSpace {
-        match self {
-            TaskKind::Full => singularity::TaskSpace::full(),
-            TaskKind::Planar => singularity::TaskSpace::planar(),
-        }
-    }
+    pub task: controllers::TaskSelection,
 }
 
 /// Which engine.

@@ -7,10 +7,10 @@ use serde::Serialize;
 pub struct ModeChange {
     /// Simulation time (s).
     pub t: f64,
-    /// Status before.
-    pub from: String,
+    /// Status before ([`controllers::Status::name`]).
+    pub from: &'static str,
     /// Status after.
-    pub to: String,
+    pub to: &'static str,
 }
 
 /// Time series of one run (one entry per control step).

@@ -8,10 +8,9 @@
 //! ```
 //!
 //! The scene belongs to the user: `sim` only inserts the arm (`ArmHandles::insert`) and runs
-//! one control tick per physics step (`ArmHandles::step`: read state → controller →
-//! actuators); the physics step is the user's own `PhysicsWorld::step`. The controller is any
-//! `sim::ArmController`: here [`Type2InScene`] wraps a `controllers::Controller` in the same
-//! composition as `runner::run_one` (kinematics → singularity analysis → controller step).
+//! one control tick per physics step (`sim::step_world`: read state → controller → actuators →
+//! the user's own `PhysicsWorld::step`). The controller is a `controllers::ControlStack`, the
+//! same tick `runner::run_one` runs (kinematics → singularity analysis → controller step).
 //!
 //! The path is math-spec §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
 //! tool tip goes from (−0.30, 0, 0.3) to (−0.40, 0, 0.3) in 1.5 s (minimum jerk) at the fixed
@@ -28,17 +27,14 @@
 use std::path::Path;
 use std::time::Instant;
 
-use controllers::{
-    Controller, ControllerSpec, Goal, GoalSpec, ModeTracker, StepContext, Trajectory,
-};
+use controllers::{ControlStack, ControllerSpec, GoalSpec, ModeTracker, Trajectory};
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
+use robot_model::{ModelOptions, UrdfSource};
 use sim::rapier::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector,
 };
-use sim::{ArmController, ArmHandles, ArmOptions, Command, ContactBody, FlushDenormals};
-use singularity::{analyze, AnalysisParams, SingularityData};
+use sim::{ArmOptions, ContactBody};
 
 /// The controller, as a scenario TOML would give it.
 pub const CONTROLLER_TOML: &str = r#"kind = "osc_type2""#;
@@ -91,93 +87,6 @@ pub struct SceneReport {
     pub wall_s: f64,
 }
 
-/// A `controllers::Controller` wrapped as a `sim::ArmController`: every tick runs kinematics,
-/// the singularity analysis and the controller step at the measured (q, q̇), like
-/// `runner::run_one`.
-pub struct Type2InScene {
-    model: RobotModel,
-    ctrl: Box<dyn Controller>,
-    kin: KinematicsData,
-    analysis: SingularityData,
-    params: AnalysisParams,
-    goal: Goal,
-    dt: f64,
-    modes: ModeTracker,
-    /// Mode changes seen so far.
-    pub changes: Vec<(f64, &'static str, &'static str)>,
-    /// Last tool position / orientation error (m, rad).
-    pub err: (f64, f64),
-    /// Steps with a saturated command.
-    pub saturated: usize,
-    /// Non-finite command seen.
-    pub non_finite: bool,
-}
-
-impl Type2InScene {
-    /// Builds the controller and its buffers from a spec and a built goal.
-    pub fn new(
-        model: &RobotModel,
-        spec: &ControllerSpec,
-        goal: Goal,
-        dt: f64,
-    ) -> Result<Self, Box<dyn std::error::Error>> {
-        let ctrl = spec.build(model)?;
-        let task = ctrl.task();
-        Ok(Type2InScene {
-            model: model.clone(),
-            ctrl,
-            kin: KinematicsData::new(model),
-            analysis: SingularityData::new(model, task),
-            params: AnalysisParams::for_model(model),
-            goal,
-            dt,
-            modes: ModeTracker::default(),
-            changes: Vec::new(),
-            err: (0.0, 0.0),
-            saturated: 0,
-            non_finite: false,
-        })
-    }
-}
-
-impl ArmController for Type2InScene {
-    fn command(&mut self, t: f64, q: &DVector<f64>, qd: &DVector<f64>) -> Command<'_> {
-        update_kinematics(&self.model, &mut self.kin, q, qd);
-        analyze(&self.model, &self.kin, &self.params, &mut self.analysis);
-        let ctx = StepContext {
-            model: &self.model,
-            kin: &self.kin,
-            analysis: &self.analysis,
-            analysis_params: &self.params,
-            goal: &self.goal,
-            t,
-            dt: self.dt,
-        };
-        let sol = self.ctrl.step(&ctx);
-        if let Some(tr) = self.modes.update(sol.status) {
-            self.changes
-                .push((t, tr.from.map_or("start", |s| s.name()), tr.to.name()));
-        }
-        if sol.diagnostics.saturated {
-            self.saturated += 1;
-        }
-        if sol.command.iter().any(|x| !x.is_finite()) {
-            self.non_finite = true;
-            return Command::Hold;
-        }
-        // tracking error against the reference, world frame (as the runner measures it)
-        let r = self.goal.sample(t);
-        let pose = &self.kin.world_from_tip;
-        let e_p = r.position - pose.translation.vector;
-        let e_o = controllers::orientation_error(&pose.rotation.to_rotation_matrix(), &r.rotation);
-        self.err = (e_p.norm(), e_o.norm());
-        match sol.kind {
-            controllers::CommandKind::JointTorque => Command::Torques(sol.command.as_slice()),
-            controllers::CommandKind::JointVelocity => Command::Velocities(sol.command.as_slice()),
-        }
-    }
-}
-
 /// Builds the scene, runs `duration` seconds at 1 kHz and reports. `verbose` prints a line
 /// every 0.25 s.
 pub fn run_scene(
@@ -200,14 +109,12 @@ pub fn run_scene(
         Translation3::from(r0.position),
         UnitQuaternion::from_rotation_matrix(&r0.rotation),
     );
-    let q_start = controllers::inverse_kinematics(
-        &model,
-        &target,
-        &seed,
-        singularity::TaskSpace::full(),
-        1e-12,
-    )
-    .ok_or("inverse kinematics onto the line's start did not converge")?;
+    let (q_start, residual) = kinematics::solve_ik(&model, &target, &seed, [true; 6]);
+    if !(residual < 1e-12) {
+        return Err(
+            format!("inverse kinematics onto the line's start: residual {residual:.1e}").into(),
+        );
+    }
     update_kinematics(&model, &mut kin, &q_start, &DVector::zeros(n));
     let tip0 = kin.world_from_tip.translation.vector; // world (−0.30, 0.3, 0)
     let travel = r0.position - goal.sample(goal.end_time()).position; // along +x, 0.1 m
@@ -215,20 +122,11 @@ pub fn run_scene(
 
     // --- the user's scene --------------------------------------------------------------------
     let mut world = PhysicsWorld::new();
-    world.gravity = Vector::new(0.0, 0.0, -9.81);
     world.integration_parameters.dt = 1e-3;
-    world.integration_parameters.contact_recycling = false;
     let dt = world.integration_parameters.dt;
 
-    // the arm, at the world origin
-    let mut arm = ArmHandles::insert(
-        &src.robot,
-        &model,
-        &mut world.bodies,
-        &mut world.colliders,
-        &mut world.multibody_joints,
-        &ArmOptions::default(),
-    )?;
+    // the arm, at the world origin, with the world settings it needs (gravity, contacts)
+    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &ArmOptions::default())?;
     arm.set_state(
         &mut world.bodies,
         &mut world.multibody_joints,
@@ -282,7 +180,10 @@ pub fn run_scene(
 
     // --- the controller: osc_type2 from its TOML spec ------------------------------------------
     let spec: ControllerSpec = toml::from_str(CONTROLLER_TOML)?;
-    let mut ctrl = Type2InScene::new(&model, &spec, goal, dt)?;
+    let mut stack = ControlStack::from_specs(&model, &spec, &goal_spec, &q_start, dt)?;
+    let mut modes = ModeTracker::default();
+    let mut changes: Vec<(f64, &'static str, &'static str)> = Vec::new();
+    let (mut saturated, mut non_finite_command) = (0, false);
 
     // --- the loop: control tick, then the user's physics step ----------------------------------
     let steps = (duration / dt).round() as usize;
@@ -300,13 +201,20 @@ pub fn run_scene(
     let wall = Instant::now();
     for k in 0..steps {
         let t = k as f64 * dt;
-        let _ftz = FlushDenormals::new();
-        let a = arm.step(&mut world.bodies, &mut world.multibody_joints, t, &mut ctrl)?;
+        let a = sim::step_world(&mut world, &mut arm, t, &mut stack)?;
         clamped += a.clamped;
-        world.step();
-        max_err = max_err.max(ctrl.err.0);
-        max_rot = max_rot.max(ctrl.err.1);
-        sum_sq += ctrl.err.0 * ctrl.err.0;
+        // what the tick did: modes, saturation, the tool error at the measured state
+        let sol = stack.solution();
+        if let Some(tr) = modes.update(sol.status) {
+            changes.push((t, tr.from.map_or("start", |s| s.name()), tr.to.name()));
+        }
+        saturated += usize::from(sol.diagnostics.saturated);
+        non_finite_command |= sol.command.iter().any(|x| !x.is_finite());
+        let (e_p, e_o) = stack.pose_error(&stack.goal().sample(t));
+        let err = (e_p.norm(), e_o.norm());
+        max_err = max_err.max(err.0);
+        max_rot = max_rot.max(err.1);
+        sum_sq += err.0 * err.0;
         arm.read_state(&world.multibody_joints, &mut q, &mut qd)?;
         if q.iter().chain(qd.iter()).any(|x| !x.is_finite()) {
             non_finite = true;
@@ -345,13 +253,13 @@ pub fn run_scene(
                 .collect::<std::collections::BTreeSet<_>>()
                 .into_iter()
                 .collect();
-            let last_mode = ctrl.changes.last().map_or("?", |c| c.2);
+            let last_mode = changes.last().map_or("?", |c| c.2);
             println!(
                 "t = {:.2} s  q2 = {:+6.2}°  tool error {:6.2} mm, {:5.2} mrad  mode {:<18}  pushed box moved {:5.1} mm  arm touching {:?}",
                 t + dt,
                 q[1].to_degrees(),
-                ctrl.err.0 * 1e3,
-                ctrl.err.1 * 1e3,
+                err.0 * 1e3,
+                err.1 * 1e3,
                 last_mode,
                 (b - start_pos[0]).length() * 1e3,
                 arm_touching
@@ -366,8 +274,8 @@ pub fn run_scene(
         rms_error: (sum_sq / steps.max(1) as f64).sqrt(),
         max_error: max_err,
         max_orientation_error: max_rot,
-        modes: ctrl.changes.clone(),
-        saturated_steps: ctrl.saturated,
+        modes: changes,
+        saturated_steps: saturated,
         clamped,
         box_pushed_x: dir.x * (b0.x - start_pos[0].x) + dir.y * (b0.y - start_pos[0].y),
         box_moved: moved(0),
@@ -375,7 +283,7 @@ pub fn run_scene(
         hand_box_contact_steps: hand_box,
         max_push_force: max_push,
         q2_range,
-        non_finite: non_finite || ctrl.non_finite,
+        non_finite: non_finite || non_finite_command,
         wall_s,
     })
 }

@@ -35,16 +35,22 @@ mod ftz;
 mod ideal;
 mod plugin;
 mod rapier_env;
+mod scene;
 mod shapes;
+#[cfg(feature = "controllers")]
+mod stack_adapter;
 
 pub use arm::{ArmHandles, ArmOptions};
 pub use environment::{Actuation, Command, Contact, ContactBody, Environment, StepReport};
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
-pub use plugin::{ArmController, CommandKind, FnController};
+pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
+pub use scene::{check_world, configure_world, insert_arm, step_world};
 pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};
+#[cfg(feature = "controllers")]
+pub use stack_adapter::solution_command;
 
 /// The exact rapier this crate is built on (`rapier3d-f64`), for plugin users who build their
 /// own scene around [`ArmHandles`].

@@ -20,26 +20,16 @@ impl<C: ArmController + ?Sized> ArmController for &mut C {
     }
 }
 
-/// Whether a [`FnController`] closure wrote torques or velocity targets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CommandKind {
-    /// The buffer holds joint torques.
-    Torques,
-    /// The buffer holds joint velocity targets.
-    Velocities,
-    /// Keep the previous command; the buffer is ignored.
-    Hold,
-}
-
-/// An [`ArmController`] from a closure `FnMut(t, q, q̇, out) -> CommandKind` that writes its
-/// command into a buffer owned by the adapter (sized once, `dof` long).
+/// An [`ArmController`] from a closure `FnMut(t, q, q̇, out) -> Command` that writes its
+/// command into a buffer owned by the adapter (sized once, `dof` long) and returns that buffer
+/// as [`Command::Torques`] or [`Command::Velocities`] (or [`Command::Hold`]).
 ///
 /// ```
-/// use sim::{CommandKind, FnController};
+/// use sim::{Command, FnController};
 /// // a pure damper
 /// let mut damper = FnController::new(6, |_t, _q, qd, tau| {
 ///     for (t, v) in tau.iter_mut().zip(qd.iter()) { *t = -0.5 * v; }
-///     CommandKind::Torques
+///     Command::Torques(tau.as_slice())
 /// });
 /// # let _ = &mut damper;
 /// ```
@@ -50,7 +40,7 @@ pub struct FnController<F> {
 
 impl<F> FnController<F>
 where
-    F: FnMut(f64, &DVector<f64>, &DVector<f64>, &mut DVector<f64>) -> CommandKind,
+    F: for<'a> FnMut(f64, &DVector<f64>, &DVector<f64>, &'a mut DVector<f64>) -> Command<'a>,
 {
     /// Wraps `f` with a zeroed `dof`-long command buffer.
     pub fn new(dof: usize, f: F) -> Self {
@@ -63,13 +53,9 @@ where
 
 impl<F> ArmController for FnController<F>
 where
-    F: FnMut(f64, &DVector<f64>, &DVector<f64>, &mut DVector<f64>) -> CommandKind,
+    F: for<'a> FnMut(f64, &DVector<f64>, &DVector<f64>, &'a mut DVector<f64>) -> Command<'a>,
 {
     fn command(&mut self, t: f64, q: &DVector<f64>, qd: &DVector<f64>) -> Command<'_> {
-        match (self.f)(t, q, qd, &mut self.out) {
-            CommandKind::Torques => Command::Torques(self.out.as_slice()),
-            CommandKind::Velocities => Command::Velocities(self.out.as_slice()),
-            CommandKind::Hold => Command::Hold,
-        }
+        (self.f)(t, q, qd, &mut self.out)
     }
 }

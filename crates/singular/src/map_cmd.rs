@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use robot_model::{ModelOptions, RobotModel};
-use runner::{write_map, MapMeasure, MapRequest, TaskKind};
+use runner::{write_map, MapMeasure, MapRequest};
 
 use crate::analyze::parse_vector;
 
@@ -80,10 +80,9 @@ pub fn run(args: &MapArgs) -> Result<ExitCode> {
             Measure::Manipulability => MapMeasure::Manipulability,
         },
         task: match args.task {
-            Task::Full => TaskKind::Full,
-            Task::Planar => TaskKind::Planar,
-        }
-        .task_space(),
+            Task::Full => singularity::TaskSpace::full(),
+            Task::Planar => singularity::TaskSpace::planar(),
+        },
     };
     let (path, stats) = write_map(&model, &req, &args.out)?;
     if args.json {

@@ -23,7 +23,6 @@ use nalgebra::{DMatrix, DVector, Matrix6xX};
 use robot_model::RobotModel;
 
 use crate::adjugate::adjugate_from_svd;
-use crate::derivative::jacobian_derivative;
 use crate::svd::{svd_into, Svd};
 use crate::{AnalysisParams, TaskSpace};
 
@@ -195,7 +194,7 @@ pub fn controllability_with(
         adjugate_from_svd(&e0.svd, &mut adj);
     }
     for kk in 0..n {
-        jacobian_derivative(model, &kin, kk, &mut dj);
+        kinematics::jacobian_derivative(model, &kin, kk, &mut dj);
         let (dj_raw, dj_scaled) = task_rows(&dj, task, l);
         sigma_gradient[kk] = ut.dot(&(&dj_scaled * &vt));
         if square {

@@ -23,7 +23,7 @@
 //!   analysis-time, allocates);
 //! * [`decoupled_velocity`], [`decoupling`]: seed 001's decoupled single integrators and the
 //!   SVD-free (W*, K*) with the corrected K* (math-spec §11);
-//! * [`jacobian_derivative`]: analytic ∂J/∂q_k.
+//! * the analytic ∂J/∂q_k the controllability tests use is `kinematics::jacobian_derivative`.
 //!
 //! ```
 //! use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
@@ -47,7 +47,6 @@ mod adjugate;
 mod classify;
 mod controllability;
 mod decoupled;
-mod derivative;
 mod report;
 mod structure312;
 mod svd;
@@ -60,7 +59,6 @@ pub use controllability::{
     ControllabilityType,
 };
 pub use decoupled::{decoupled_rates, decoupled_velocity, decoupling, k_star, Decoupling};
-pub use derivative::jacobian_derivative;
 pub use report::{analyze, SingularityData, SingularityReport};
 pub use structure312::{
     ArmStructure, FactorValues, Sinusoid, ELBOW_JOINT, SHOULDER_JOINT, WRIST_JOINT,

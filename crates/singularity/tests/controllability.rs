@@ -5,7 +5,7 @@
 
 mod common;
 use common::*;
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use kinematics::{forward_kinematics, jacobian_derivative, tip_jacobian, KinematicsData};
 use nalgebra::Matrix6xX;
 use singularity::*;
 
@@ -128,6 +128,7 @@ fn jacobian_derivative_matches_central_differences() {
         for _ in 0..10 {
             let q = rng.q(&model);
             forward_kinematics(&model, &mut kin, &q);
+            tip_jacobian(&model, &mut kin);
             for k in 0..n {
                 jacobian_derivative(&model, &kin, k, &mut dj);
                 let h = 1e-6;

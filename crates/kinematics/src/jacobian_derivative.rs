@@ -9,9 +9,14 @@
 //!   prismatic column).
 //!
 //! Used for singular-value and singular-vector rates (SC motion patterns, the type-II
-//! potential gradient). Never allocates.
+//! potential gradient, the controllability tests of `singularity`). Never allocates. The
+//! shapes are the caller's to get right (sized once from the model); they are checked with
+//! `debug_assert!` only.
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
+use robot_model::RobotModel;
+
+use crate::KinematicsData;
 
 fn col_v(j: &Matrix6xX<f64>, i: usize) -> Vector3<f64> {
     Vector3::new(j[(0, i)], j[(1, i)], j[(2, i)])
@@ -40,12 +45,8 @@ pub fn jacobian_directional(
     w: &DVector<f64>,
     out: &mut Matrix6xX<f64>,
 ) {
-    let n = jac
-        .ncols()
-        .min(out.ncols())
-        .min(axes.len())
-        .min(rotational.len())
-        .min(w.len());
+    let n = jac.ncols();
+    debug_assert!(out.ncols() == n && axes.len() == n && rotational.len() == n && w.len() == n);
     // Ω_i = Σ_{k≤i, revolute} w_k z_k (prefix); Σ_{k>i} w_k J_vk = total − prefix
     let mut omega = Vector3::zeros();
     let mut total_v = Vector3::zeros();
@@ -70,7 +71,7 @@ pub fn jacobian_directional(
     }
 }
 
-/// `(J, axes) => ∂J/∂q_k` (6×n) for one joint k.
+/// `(J, axes) => ∂J/∂q_k` (6×n) for one joint k (`k` ≥ n gives zeros).
 pub fn jacobian_partial(
     jac: &Matrix6xX<f64>,
     axes: &[Vector3<f64>],
@@ -78,11 +79,38 @@ pub fn jacobian_partial(
     k: usize,
     out: &mut Matrix6xX<f64>,
 ) {
-    let n = jac
-        .ncols()
-        .min(out.ncols())
-        .min(axes.len())
-        .min(rotational.len());
+    debug_assert_eq!(rotational.len(), jac.ncols());
+    partial(jac, axes, |i| rotational[i], k, out);
+}
+
+/// `(model, kin) => ∂J/∂q_k` (6×n, world frame, linear rows first) of the tip Jacobian in
+/// `kin`. Prerequisites: [`crate::forward_kinematics`] and [`crate::tip_jacobian`] at the same
+/// q. `k` ≥ n gives zeros.
+pub fn jacobian_derivative(
+    model: &RobotModel,
+    kin: &KinematicsData,
+    k: usize,
+    out: &mut Matrix6xX<f64>,
+) {
+    let joints = model.joints();
+    partial(
+        &kin.jacobian,
+        &kin.axis_world,
+        |i| joints[i].kind.is_rotational(),
+        k,
+        out,
+    );
+}
+
+fn partial(
+    jac: &Matrix6xX<f64>,
+    axes: &[Vector3<f64>],
+    rotational: impl Fn(usize) -> bool,
+    k: usize,
+    out: &mut Matrix6xX<f64>,
+) {
+    let n = jac.ncols();
+    debug_assert!(out.ncols() == n && axes.len() == n);
     if k >= n {
         out.fill(0.0);
         return;
@@ -91,12 +119,12 @@ pub fn jacobian_partial(
     let jvk = col_v(jac, k);
     for i in 0..n {
         let (dv, dw) = if i >= k {
-            if rotational[k] {
+            if rotational(k) {
                 (zk.cross(&col_v(jac, i)), zk.cross(&col_w(jac, i)))
             } else {
                 (Vector3::zeros(), Vector3::zeros())
             }
-        } else if rotational[i] {
+        } else if rotational(i) {
             (axes[i].cross(&jvk), Vector3::zeros())
         } else {
             (Vector3::zeros(), Vector3::zeros())

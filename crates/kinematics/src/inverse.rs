@@ -1,12 +1,15 @@
-//! Start-state inverse kinematics: move a seed configuration onto the goal's pose at t = 0
-//! (damped Newton on the 6-D pose error with the model's own Jacobian). Setup only: allocates.
+//! Inverse kinematics of the tip pose, for setting up start states (a scenario's
+//! `start_on_goal`, the stand-in scenarios, the examples): damped Newton on the pose error with
+//! the model's own Jacobian, inside the joint limits. Setup only: allocates.
 
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use crate::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector6};
 use robot_model::RobotModel;
 
-/// Solves for q near `seed` with `world_from_tip(q) = target` on the rows of `task` (6 rows:
-/// full pose). Returns the solution and the residual norm.
+/// `(target, seed) => (q, residual)`: solves for q near `seed` with `world_from_tip(q) = target`
+/// on the selected `rows` of the pose error `(p; θ)` (linear rows first; all six: the full
+/// pose), q clamped to the joint limits. Returns the last iterate and its residual norm (m,
+/// rad); the iteration stops below 1e-12.
 pub fn solve_ik(
     model: &RobotModel,
     target: &Isometry3<f64>,

@@ -1,0 +1,121 @@
+//! The smallest embedding of a project controller in a rapier scene that already exists: insert
+//! the arm, build the control stack from a controller spec and a goal, call one function per
+//! physics step. The glue is the block between the two `glue` comments of [`run`].
+//!
+//! ```sh
+//! cargo run -p sim --example embed_minimal
+//! ```
+//!
+//! The controller is seed 000's type-II OSC (`osc_type2`); the goal is a 10 cm minimum-jerk
+//! line from the arm's start pose across the shoulder singular set s2 = 0 (the path of
+//! `embed_in_scene.rs` without the box to push). `tests/tests/embed_minimal.rs` includes this
+//! file with `#[path]` and checks that the arm tracks the line.
+
+#![allow(dead_code)]
+
+use controllers::{ControlStack, ControllerSpec, GoalSpec};
+use nalgebra::DVector;
+use robot_model::{ModelOptions, UrdfSource};
+use sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
+use sim::ArmOptions;
+
+/// The arm's URDF.
+pub const URDF: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../robots/ntu_arm/ntu_arm.urdf"
+);
+/// The controller, as a scenario TOML gives it.
+pub const CONTROLLER: &str = r#"kind = "osc_type2""#;
+/// The goal: from the start pose (no `from`) to 10 cm further along −x of D-H frame 0, in 1.5 s.
+pub const GOAL: &str = r#"
+kind = "line"
+frame = "base"
+to = [-0.40, 0.0, 0.3]
+duration = 1.5
+"#;
+/// The start state (rad): q2 > 0 before the crossing, elbow bent.
+pub const Q0_DEG: [f64; 6] = [0.0, 9.6, 0.0, -100.0, 0.0, 0.0];
+
+/// The user's scene, before any arm: a floor and a loose box, default rapier settings.
+pub fn users_scene() -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.insert(
+        RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.55)),
+        ColliderBuilder::cuboid(2.0, 2.0, 0.05),
+    );
+    world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(1.0, -1.0, -0.45)),
+        ColliderBuilder::cuboid(0.05, 0.05, 0.05),
+    );
+    world
+}
+
+/// What [`run`] measured: the largest and the final tool position error (m) against the goal.
+#[derive(Debug, Clone, Copy)]
+pub struct Tracking {
+    /// Largest ‖p_d − p‖ over the run (m).
+    pub max_error: f64,
+    /// ‖p_d − p‖ at the last tick (m).
+    pub final_error: f64,
+    /// Lowest and highest q2 seen (rad).
+    pub q2_range: (f64, f64),
+    /// Ticks run.
+    pub steps: usize,
+}
+
+/// Runs the scene for `seconds` and measures the tracking.
+pub fn run(seconds: f64) -> Result<Tracking, Box<dyn std::error::Error>> {
+    let mut world = users_scene();
+    let src = UrdfSource::from_file(URDF)?;
+    let model = src.compile(&ModelOptions::default())?;
+    let q0 = DVector::from_iterator(6, Q0_DEG.iter().map(|d| d.to_radians()));
+    let (spec, goal): (ControllerSpec, GoalSpec) =
+        (toml::from_str(CONTROLLER)?, toml::from_str(GOAL)?);
+    let mut m = Tracking {
+        max_error: 0.0,
+        final_error: 0.0,
+        q2_range: (f64::MAX, f64::MIN),
+        steps: 0,
+    };
+
+    // --- glue: begin ---
+    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &ArmOptions::default())?;
+    arm.set_state(
+        &mut world.bodies,
+        &mut world.multibody_joints,
+        &q0,
+        &DVector::zeros(6),
+    )?;
+    let dt = world.integration_parameters.dt;
+    let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q0, dt)?;
+    for k in 0..(seconds / dt).round() as usize {
+        sim::step_world(&mut world, &mut arm, k as f64 * dt, &mut stack)?;
+        measure(&mut m, &stack, k as f64 * dt);
+    }
+    // --- glue: end ---
+    Ok(m)
+}
+
+/// Not glue: what the test checks (the stack's error of the tick at `t` against its goal).
+fn measure(m: &mut Tracking, stack: &ControlStack, t: f64) {
+    use controllers::Trajectory;
+    let e = stack.pose_error(&stack.goal().sample(t)).0.norm();
+    let q2 = stack.kinematics().q[1];
+    m.max_error = m.max_error.max(e);
+    m.final_error = e;
+    m.q2_range = (m.q2_range.0.min(q2), m.q2_range.1.max(q2));
+    m.steps += 1;
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let m = run(2.0)?;
+    println!(
+        "{} ticks: tool position error max {:.2} mm, final {:.2} mm; q2 from {:+.2}° to {:+.2}°",
+        m.steps,
+        m.max_error * 1e3,
+        m.final_error * 1e3,
+        m.q2_range.0.to_degrees(),
+        m.q2_range.1.to_degrees()
+    );
+    Ok(())
+}
