@@ -360,8 +360,8 @@ fn closed_loop(c: &mut Criterion) {
         // the state stayed what it claims to be
         let steps = lp.k - 500;
         let in_contact = (lp.contact_steps - contact_before) as f64 / steps.max(1) as f64;
-        let e = (lp.goal.sample(lp.k as f64 * lp.dt).position
-            - lp.kin.world_from_tip.translation.vector)
+        let e = (lp.stack.goal().sample(lp.k as f64 * lp.dt).position
+            - lp.stack.kinematics().world_from_tip.translation.vector)
             .norm();
         eprintln!(
             "closed_loop/{name}: {} ticks simulated ({:.0} s), contact in {:.1} % of them, tool error at the end {:.2} mm, last status {}",
@@ -369,7 +369,7 @@ fn closed_loop(c: &mut Criterion) {
             lp.k as f64 * lp.dt,
             in_contact * 100.0,
             e * 1e3,
-            lp.ctrl.solution().status.name()
+            lp.stack.solution().status.name()
         );
         for (i, label) in [
             "tick (recording off)",
@@ -403,7 +403,8 @@ fn closed_loop(c: &mut Criterion) {
 /// not a repeated one. The reference is a 5 cm line over the same 1 s.
 fn controller_steps(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
-    let model = RobotModel::from_file(path, &robot_model::ModelOptions::default()).expect("model");
+    let model = robot_model::RobotModel::from_file(path, &robot_model::ModelOptions::default())
+        .expect("model");
     let q0 = DVector::from_vec(vec![0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);
     let dir = DVector::from_vec(vec![0.8, -0.5, 0.9, 0.6, -1.0, 0.7]);
     let w = 2.0 * std::f64::consts::PI;

@@ -228,10 +228,11 @@ impl RecordingSampler {
                 self.fixed_frames[i + 1 - n_links]
             };
         }
+        let m = self.sigma_raw.len();
         self.sigma_raw
-            .copy_from_slice(&report.raw.sigma.as_slice()[..self.sigma_raw.len()]);
+            .copy_from_slice(&report.raw.sigma.as_slice()[..m]);
         self.sigma_scaled
-            .copy_from_slice(&report.scaled.sigma.as_slice()[..self.sigma_scaled.len()]);
+            .copy_from_slice(&report.scaled.sigma.as_slice()[..m]);
         let sample = Sample {
             t: v.t,
             q: v.q.as_slice(),
