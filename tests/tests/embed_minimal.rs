@@ -8,7 +8,8 @@ mod embed_minimal;
 
 #[test]
 fn minimal_embedding_tracks_the_line() {
-    let m = embed_minimal::run(2.0).expect("the example runs");
+    let urdf = singular_tests::workspace_root().join(embed_minimal::URDF);
+    let m = embed_minimal::run(&urdf, 2.0).expect("the example runs");
     println!("{m:?}");
     assert_eq!(m.steps, 2000);
     assert!(

@@ -1,9 +1,9 @@
 //! Scenarios and the closed loop that runs them, plus reports and singularity maps.
 //!
 //! One control step, in order (each a named stage of another crate):
-//! `env.read_state` (q, q̇) → `kinematics::update_kinematics` (poses, J, J̇q̇) →
-//! `singularity::analyze` (σ, U, V, classification) → `Controller::step` (command, status) →
-//! `env.apply` → `env.step` → `Recorder::record` (observes only).
+//! `env.read_state` (q, q̇) → `controllers::ControlStack::tick` (kinematics, singularity
+//! analysis, controller step: command, status) → `env.apply` → `env.step` → the observers
+//! (summary and trace, contacts, `Recorder::record`, which observes only).
 #![warn(missing_docs)]
 
 mod compare;

@@ -34,7 +34,7 @@ use robot_model::{ModelOptions, UrdfSource};
 use sim::rapier::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector,
 };
-use sim::{ArmOptions, ContactBody};
+use sim::ContactBody;
 
 /// The controller, as a scenario TOML would give it.
 pub const CONTROLLER_TOML: &str = r#"kind = "osc_type2""#;
@@ -126,13 +126,7 @@ pub fn run_scene(
     let dt = world.integration_parameters.dt;
 
     // the arm, at the world origin, with the world settings it needs (gravity, contacts)
-    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &ArmOptions::default())?;
-    arm.set_state(
-        &mut world.bodies,
-        &mut world.multibody_joints,
-        &q_start,
-        &DVector::zeros(n),
-    )?;
+    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &q_start)?;
 
     // a table whose top is 4.5 cm below the arm's plane (the elbow housing reaches −3.5 cm),
     // under the hand's path and beyond

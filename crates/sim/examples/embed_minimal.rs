@@ -17,13 +17,10 @@ use controllers::{ControlStack, ControllerSpec, GoalSpec};
 use nalgebra::DVector;
 use robot_model::{ModelOptions, UrdfSource};
 use sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
-use sim::ArmOptions;
+use std::path::Path;
 
-/// The arm's URDF.
-pub const URDF: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../robots/ntu_arm/ntu_arm.urdf"
-);
+/// The arm's URDF, relative to the workspace root.
+pub const URDF: &str = "robots/ntu_arm/ntu_arm.urdf";
 /// The controller, as a scenario TOML gives it.
 pub const CONTROLLER: &str = r#"kind = "osc_type2""#;
 /// The goal: from the start pose (no `from`) to 10 cm further along −x of D-H frame 0, in 1.5 s.
@@ -63,10 +60,10 @@ pub struct Tracking {
     pub steps: usize,
 }
 
-/// Runs the scene for `seconds` and measures the tracking.
-pub fn run(seconds: f64) -> Result<Tracking, Box<dyn std::error::Error>> {
+/// Runs the scene for `seconds` with the arm of `urdf` and measures the tracking.
+pub fn run(urdf: &Path, seconds: f64) -> Result<Tracking, Box<dyn std::error::Error>> {
     let mut world = users_scene();
-    let src = UrdfSource::from_file(URDF)?;
+    let src = UrdfSource::from_file(urdf)?;
     let model = src.compile(&ModelOptions::default())?;
     let q0 = DVector::from_iterator(6, Q0_DEG.iter().map(|d| d.to_radians()));
     let (spec, goal): (ControllerSpec, GoalSpec) =
@@ -79,13 +76,7 @@ pub fn run(seconds: f64) -> Result<Tracking, Box<dyn std::error::Error>> {
     };
 
     // --- glue: begin ---
-    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &ArmOptions::default())?;
-    arm.set_state(
-        &mut world.bodies,
-        &mut world.multibody_joints,
-        &q0,
-        &DVector::zeros(6),
-    )?;
+    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &q0)?;
     let dt = world.integration_parameters.dt;
     let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q0, dt)?;
     for k in 0..(seconds / dt).round() as usize {
@@ -108,7 +99,8 @@ fn measure(m: &mut Tracking, stack: &ControlStack, t: f64) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let m = run(2.0)?;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let m = run(&root.join(URDF), 2.0)?;
     println!(
         "{} ticks: tool position error max {:.2} mm, final {:.2} mm; q2 from {:+.2}° to {:+.2}°",
         m.steps,

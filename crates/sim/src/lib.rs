@@ -47,7 +47,7 @@ pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
 pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
-pub use scene::{check_world, configure_world, insert_arm, step_world};
+pub use scene::{check_world, configure_world, insert_arm, insert_arm_with, step_world};
 pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};
 #[cfg(feature = "controllers")]
 pub use stack_adapter::solution_command;

@@ -14,6 +14,7 @@
 //! refuses (a clear [`SimError::InvalidOption`]) a world whose recycling was switched back on.
 //! [`check_world`] checks all three without changing anything.
 
+use nalgebra::DVector;
 use rapier3d_f64::pipeline::PhysicsWorld;
 use robot_model::urdf_rs;
 use robot_model::RobotModel;
@@ -22,22 +23,39 @@ use crate::convert::vector_from_na;
 use crate::plugin::ArmController;
 use crate::{Actuation, ArmHandles, ArmOptions, FlushDenormals, SimError};
 
-/// Inserts the arm of `model` (parsed from `robot`) into `world` and applies the world
-/// settings it needs (gravity from the model, contact recycling and clustering off; see the
-/// module doc). The arm starts at q = 0, q̇ = 0; use [`ArmHandles::set_state`] to place it.
+/// Inserts the arm of `model` (parsed from `robot`) into `world` at joint positions `q0` (at
+/// rest), built with the default [`ArmOptions`], and applies the world settings it needs
+/// (gravity from the model, contact recycling and clustering off; see the module doc).
 pub fn insert_arm(
     world: &mut PhysicsWorld,
     robot: &urdf_rs::Robot,
     model: &RobotModel,
+    q0: &DVector<f64>,
+) -> Result<ArmHandles, SimError> {
+    insert_arm_with(world, robot, model, q0, &ArmOptions::default())
+}
+
+/// [`insert_arm`] with explicit [`ArmOptions`] (root pose, limits, friction, servo gain).
+pub fn insert_arm_with(
+    world: &mut PhysicsWorld,
+    robot: &urdf_rs::Robot,
+    model: &RobotModel,
+    q0: &DVector<f64>,
     options: &ArmOptions,
 ) -> Result<ArmHandles, SimError> {
-    let arm = ArmHandles::insert(
+    let mut arm = ArmHandles::insert(
         robot,
         model,
         &mut world.bodies,
         &mut world.colliders,
         &mut world.multibody_joints,
         options,
+    )?;
+    arm.set_state(
+        &mut world.bodies,
+        &mut world.multibody_joints,
+        q0,
+        &DVector::zeros(model.dof()),
     )?;
     configure_world(world, model, options);
     Ok(arm)
