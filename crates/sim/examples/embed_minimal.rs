@@ -33,9 +33,11 @@ duration = 1.5
 /// The start state (rad): q2 > 0 before the crossing, elbow bent.
 pub const Q0_DEG: [f64; 6] = [0.0, 9.6, 0.0, -100.0, 0.0, 0.0];
 
-/// The user's scene, before any arm: a floor and a loose box, default rapier settings.
+/// The user's scene, before any arm: a floor and a loose box, rapier's default settings but a
+/// 1 ms step (the controllers are tuned for a 1 kHz loop).
 pub fn users_scene() -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
+    world.integration_parameters.dt = 1e-3;
     world.insert(
         RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.55)),
         ColliderBuilder::cuboid(2.0, 2.0, 0.05),
