@@ -14,6 +14,7 @@ mod quickbench;
 mod report;
 mod run;
 mod scenario;
+pub mod suite;
 mod trace;
 
 pub use compare::{compare, CompareOutput};

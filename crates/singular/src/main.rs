@@ -4,6 +4,7 @@ mod analyze;
 mod bench_cmd;
 mod map_cmd;
 mod scenario_cmds;
+mod suite_cmd;
 mod validate;
 
 use std::process::ExitCode;
@@ -33,6 +34,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Quick per-stage benchmark on this machine.
     Bench(bench_cmd::BenchArgs),
+    /// Generate and run a randomized singularity benchmark (or one shard of it); `suite merge`.
+    Suite(suite_cmd::SuiteArgs),
 }
 
 /// Set by SIGINT/SIGTERM; runs stop at the next step and finish their recordings.
@@ -40,7 +43,10 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if matches!(cli.command, Command::Run(_) | Command::Compare(_)) {
+    if matches!(
+        cli.command,
+        Command::Run(_) | Command::Compare(_) | Command::Suite(_)
+    ) {
         let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
     }
     let result = match &cli.command {
@@ -50,6 +56,7 @@ fn main() -> ExitCode {
         Command::Map(a) => map_cmd::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Bench(a) => bench_cmd::run(a),
+        Command::Suite(a) => suite_cmd::run(a, &INTERRUPTED),
     };
     match result {
         Ok(code) => code,

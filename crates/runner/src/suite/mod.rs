@@ -1,0 +1,29 @@
+//! The randomized singularity benchmark: families of generated scenarios ([`generate`]),
+//! expanded into work units with content-hash ids ([`work_units`]), run in parallel and resumable
+//! ([`run_units`]), and summarised per family into tables and plots ([`write_suite_report`]).
+//!
+//! A suite is fixed by its seed: the same seed, case count, families and controller set give
+//! the same cases, the same unit ids and byte-identical report JSON, whether the units ran in
+//! one process, in shards (`--shard I/N`) or on a cluster.
+
+mod cases;
+mod families;
+mod geometry;
+mod plot;
+mod report;
+mod rng;
+mod units;
+
+pub use cases::{generate, Case, SuiteConfig, ROBOTS_PLACEHOLDER};
+pub use families::Family;
+pub use geometry::ArmGeometry;
+pub use report::{
+    family_markdown, suite_markdown, suite_report, write_suite_report, CaseRow, ControllerRow,
+    FamilyReport, SuiteReport, SweepReport, FAILED_ERROR, WIN_MARGIN,
+};
+pub use rng::{content_id, SplitMix64};
+pub use units::{
+    controller_set, default_sweeps, parse_sweep, read_manifest, read_results, run_units,
+    work_units, write_manifest, ControllerEntry, Manifest, ManifestCase, RunCounts, Shard, Sweep,
+    UnitResult, WorkUnit,
+};

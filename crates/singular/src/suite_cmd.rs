@@ -1,0 +1,253 @@
+//! `singular suite` (generate and run a randomized benchmark, or one shard of it) and
+//! `singular suite merge` (combine shard outputs into one report).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use runner::suite::{
+    controller_set, generate, parse_sweep, read_manifest, read_results, run_units, suite_report,
+    write_manifest, write_suite_report, Family, Manifest, Shard, SuiteConfig, SuiteReport,
+};
+
+/// Arguments of `singular suite`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SuiteArgs {
+    #[command(subcommand)]
+    pub command: Option<SuiteCommand>,
+    #[command(flatten)]
+    pub run: SuiteRunArgs,
+}
+
+/// `singular suite merge`.
+#[derive(Subcommand, Debug)]
+pub enum SuiteCommand {
+    /// Combine the outputs of shards (or resumed runs) into one report, identical to a local run's.
+    Merge(MergeArgs),
+}
+
+/// Arguments of a suite run.
+#[derive(Args, Debug)]
+pub struct SuiteRunArgs {
+    /// Seed; the same seed gives the same cases, unit ids and report.
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    /// Number of cases, dealt round-robin over the families.
+    #[arg(long, default_value_t = 120)]
+    pub cases: usize,
+    /// Output directory (suite.json, cases/, units/, report/).
+    #[arg(long, default_value = "out/suite")]
+    pub out: PathBuf,
+    /// Families, comma separated (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub families: Option<Vec<String>>,
+    /// Extra parameter grid, `kind.param=v1,v2,...` (repeatable).
+    #[arg(long)]
+    pub sweep: Vec<String>,
+    /// Leave out the default sweeps (osc_dls.lambda_max and osc_svf.sigma0).
+    #[arg(long)]
+    pub no_default_sweeps: bool,
+    /// Run only shard I of N (0-based), e.g. `--shard 0/4`; merge the shards afterwards.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Run only these unit ids (comma separated).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Option<Vec<String>>,
+    /// Write suite.json and the case files, print the units (of the shard) as JSON lines, and
+    /// exit without running.
+    #[arg(long)]
+    pub list_units: bool,
+    /// The robots directory.
+    #[arg(long, default_value = "robots")]
+    pub robots: PathBuf,
+}
+
+/// Arguments of `singular suite merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Shard output directories (each with suite.json and units/).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Write the merged suite.json, units/ index and report/ here (default: the first directory).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The families and sweeps of the arguments.
+fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<runner::suite::Sweep>)> {
+    let families = match &a.families {
+        None => Family::ALL.to_vec(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                Family::from_name(n).with_context(|| {
+                    let all: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
+                    format!(
+                        "--families: unknown family \"{n}\" (families: {})",
+                        all.join(", ")
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+    };
+    let mut sweeps = if a.no_default_sweeps {
+        Vec::new()
+    } else {
+        runner::suite::default_sweeps()
+    };
+    for s in &a.sweep {
+        sweeps.push(parse_sweep(s)?);
+    }
+    Ok((
+        SuiteConfig {
+            seed: a.seed,
+            cases: a.cases,
+            families,
+            robots_dir: a.robots.clone(),
+        },
+        sweeps,
+    ))
+}
+
+fn headline(r: &SuiteReport) -> String {
+    let mut s = format!(
+        "{:<24} {:>6} {:>14} {:>10} {:>10} {:>10} {:>9} {:>8} {:>4}\n",
+        "family", "cases", "type2 gm mm", "÷svf", "÷dls", "÷best", "win", "worst", "NaN"
+    );
+    for f in &r.families {
+        if let Some(t) = f.rows.iter().find(|r| r.row == "osc_type2") {
+            let p = |k: &str| t.position_ratio.get(k).copied().unwrap_or(f64::NAN);
+            s += &format!(
+                "{:<24} {:>6} {:>14.3} {:>10.3} {:>10.3} {:>10.3} {:>8.0}% {:>8.2} {:>4}\n",
+                f.family,
+                f.cases,
+                t.geomean_rms_position_mm,
+                p("osc_svf"),
+                p("osc_dls"),
+                p("best_baseline"),
+                t.win_rate * 100.0,
+                t.worst_ratio_vs_best_baseline,
+                t.nan_cases
+            );
+        }
+    }
+    s
+}
+
+fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCode> {
+    let results = read_results(dirs)?;
+    let r = suite_report(m, &results);
+    if r.missing_units > 0 {
+        bail!(
+            "{}: {} of {} units have no result (run the missing shards, or re-run to resume)",
+            out.display(),
+            r.missing_units,
+            r.units
+        );
+    }
+    let files = write_suite_report(&out.join("report"), &r)?;
+    print!("{}", headline(&r));
+    eprintln!(
+        "wrote {} report files to {}",
+        files.len(),
+        out.join("report").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `singular suite`.
+pub fn run(args: &SuiteArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
+    if let Some(SuiteCommand::Merge(m)) = &args.command {
+        return merge(m);
+    }
+    let a = &args.run;
+    let (cfg, sweeps) = config(a)?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::ALL,
+    };
+    let set = controller_set(&sweeps)?;
+    let cases = generate(&cfg)?;
+    let manifest = Manifest::new(cfg.seed, &cfg.families, &cases, &set);
+    if a.list_units {
+        write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
+        for u in manifest.units.iter().filter(|u| shard.contains(u)) {
+            println!("{}", serde_json::to_string(u)?);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
+    let show = std::io::stderr().is_terminal();
+    let bar = if show {
+        ProgressBar::new(0)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} units {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("suite seed {}", cfg.seed));
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let counts = run_units(
+        &cases,
+        &set,
+        &manifest.units,
+        &cfg.robots_dir,
+        &a.out,
+        shard,
+        a.only.as_deref(),
+        Some(interrupt),
+        Some(&progress),
+    )?;
+    bar.finish_and_clear();
+    if interrupt.load(std::sync::atomic::Ordering::Relaxed) {
+        eprintln!("interrupted; finished units are kept, re-run the same command to resume");
+        return Ok(ExitCode::from(crate::scenario_cmds::EXIT_INTERRUPTED));
+    }
+    eprintln!(
+        "{}: {} cases, {} units in this shard: ran {}, kept {} existing results",
+        a.out.display(),
+        cases.len(),
+        counts.ran + counts.skipped,
+        counts.ran,
+        counts.skipped
+    );
+    if shard != Shard::ALL || a.only.is_some() {
+        eprintln!("partial run: combine the outputs with `singular suite merge DIR...`");
+        return Ok(ExitCode::SUCCESS);
+    }
+    report_and_print(&a.out, &manifest, std::slice::from_ref(&a.out))
+}
+
+fn merge(m: &MergeArgs) -> Result<ExitCode> {
+    let first = read_manifest(&m.dirs[0])?;
+    for d in &m.dirs[1..] {
+        let other = read_manifest(d)?;
+        if other != first {
+            bail!(
+                "{}: suite.json differs from {}'s (another seed, case count, family or controller set)",
+                d.join("suite.json").display(),
+                m.dirs[0].display()
+            );
+        }
+    }
+    let out = m.out.clone().unwrap_or_else(|| m.dirs[0].clone());
+    if m.out.is_some() {
+        let json = serde_json::to_string_pretty(&first)?;
+        std::fs::create_dir_all(&out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
+        std::fs::write(out.join("suite.json"), format!("{json}\n"))
+            .with_context(|| format!("{}: cannot write", out.join("suite.json").display()))?;
+    }
+    report_and_print(&out, &first, &m.dirs)
+}
