@@ -72,7 +72,7 @@ where
             ("sans-serif", 18),
         )
         .margin(10)
-        .x_label_area_size(90)
+        .x_label_area_size(36)
         .y_label_area_size(60)
         .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), range.clone().log_scale())
         .map_err(|e| e.to_string())?;
@@ -87,11 +87,7 @@ where
                 String::new()
             }
         })
-        .x_label_style(
-            ("sans-serif", 11)
-                .into_font()
-                .transform(FontTransform::Rotate90),
-        )
+        .x_label_style(("sans-serif", 11))
         .y_desc("ratio (log)")
         .disable_x_mesh()
         .draw()
@@ -285,7 +281,7 @@ fn figure(
 
 /// Writes `ratio`, `boundary_excess` and `sweep_<kind>_<param>` figures into `dir`.
 pub fn write_plots(dir: &Path, r: &SuiteReport) -> Result<Vec<PathBuf>, RunnerError> {
-    let mut files = figure(dir, "ratio", (1000, 560), &|a| ratio_chart(a, r), &|a| {
+    let mut files = figure(dir, "ratio", (1500, 560), &|a| ratio_chart(a, r), &|a| {
         ratio_chart(a, r)
     })?;
     if r.families
