@@ -31,7 +31,9 @@ def parse_args():
     p.add_argument("--out", required=True, help="directory for suite.json, units/ and report/")
     p.add_argument("--address", default=None, help="Ray cluster address (default: start a local one)")
     p.add_argument("--workers", type=int, default=None, help="CPUs of the local cluster")
-    p.add_argument("--chunk", type=int, default=1, help="units per Ray task")
+    p.add_argument(
+        "--chunk", type=int, default=0, help="units per Ray task (default: all units of one case)"
+    )
     p.add_argument("--retries", type=int, default=3, help="retries of a failed task")
     p.add_argument(
         "--kill-one-worker",
@@ -49,20 +51,35 @@ def parse_args():
 
 
 def list_units(a):
-    """Writes <out>/suite.json and returns the unit ids."""
+    """Writes <out>/suite.json and returns the units ({"id", "case", "label"})."""
     cmd = [a.singular, "suite", *a.suite_args, "--robots", a.robots, "--out", a.out, "--list-units"]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return [json.loads(line)["id"] for line in out.splitlines() if line.strip()]
+    return [json.loads(line) for line in out.splitlines() if line.strip()]
+
+
+def chunks_of(units, size):
+    """Units grouped by case (a task generates only its cases), split into `size` pieces."""
+    by_case = {}
+    for u in units:
+        by_case.setdefault(u["case"], []).append(u)
+    out = []
+    for group in by_case.values():
+        step = size if size > 0 else len(group)
+        out.extend(group[k : k + step] for k in range(0, len(group), step))
+    return out
 
 
 @ray.remote
-def run_chunk(singular, robots, suite_args, ids, pid_dir):
-    """Runs `ids` in a private directory; returns {id: result JSON text}."""
+def run_chunk(singular, robots, suite_args, units, pid_dir):
+    """Runs `units` in a private directory; returns {id: result JSON text}."""
+    ids = [u["id"] for u in units]
+    cases = sorted({u["case"] for u in units})
     mark = os.path.join(pid_dir, f"{os.getpid()}-{ids[0]}")
     open(mark, "w").close()
     try:
         with tempfile.TemporaryDirectory() as d:
-            cmd = [singular, "suite", *suite_args, "--robots", robots, "--out", d, "--only", ",".join(ids)]
+            cmd = [singular, "suite", *suite_args, "--robots", robots, "--out", d]
+            cmd += ["--only-cases", ",".join(cases), "--only", ",".join(ids)]
             # the child dies with this worker (no orphan runs after a kill)
             subprocess.run(cmd, check=True, capture_output=True, preexec_fn=_die_with_parent)
             texts = {}
@@ -103,9 +120,9 @@ def killer(pid_dir, done, stats):
 def main():
     a = parse_args()
     os.makedirs(os.path.join(a.out, "units"), exist_ok=True)
-    ids = list_units(a)
-    todo = [i for i in ids if not os.path.exists(os.path.join(a.out, "units", f"{i}.json"))]
-    print(f"ray_suite: {len(ids)} units, {len(ids) - len(todo)} already done", flush=True)
+    units = list_units(a)
+    todo = [u for u in units if not os.path.exists(os.path.join(a.out, "units", f"{u['id']}.json"))]
+    print(f"ray_suite: {len(units)} units, {len(units) - len(todo)} already done", flush=True)
     if a.address:
         ray.init(address=a.address)
     else:
@@ -116,7 +133,7 @@ def main():
     if a.kill_one_worker:
         threading.Thread(target=killer, args=(pid_dir, done, stats), daemon=True).start()
     task = run_chunk.options(max_retries=a.retries, retry_exceptions=True)
-    chunks = [todo[k : k + a.chunk] for k in range(0, len(todo), a.chunk)]
+    chunks = chunks_of(todo, a.chunk)
     started = time.time()
     pending = [task.remote(a.singular, a.robots, a.suite_args, c, pid_dir) for c in chunks]
     while pending:

@@ -23,6 +23,7 @@ fn config() -> SuiteConfig {
         cases: Family::ALL.len(),
         families: Family::ALL.to_vec(),
         robots_dir: robots(),
+        only_cases: None,
     }
 }
 
@@ -134,7 +135,7 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
     );
     let local = serde_json::to_string_pretty(&suite_report(
         &m,
-        &read_results(&[whole.clone()]).expect("read"),
+        &read_results(std::slice::from_ref(&whole)).expect("read"),
     ))
     .expect("json");
     let merged =

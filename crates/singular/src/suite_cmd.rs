@@ -58,6 +58,9 @@ pub struct SuiteRunArgs {
     /// Run only these unit ids (comma separated).
     #[arg(long, value_delimiter = ',')]
     pub only: Option<Vec<String>>,
+    /// Generate only these cases (comma separated names; with --only, for workers).
+    #[arg(long, value_delimiter = ',')]
+    pub only_cases: Option<Vec<String>>,
     /// Write suite.json and the case files, print the units (of the shard) as JSON lines, and
     /// exit without running.
     #[arg(long)]
@@ -109,6 +112,7 @@ fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<runner::suite::Sweep>)> 
             cases: a.cases,
             families,
             robots_dir: a.robots.clone(),
+            only_cases: a.only_cases.clone(),
         },
         sweeps,
     ))
@@ -222,7 +226,7 @@ pub fn run(args: &SuiteArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
         counts.ran,
         counts.skipped
     );
-    if shard != Shard::ALL || a.only.is_some() {
+    if shard != Shard::ALL || a.only.is_some() || a.only_cases.is_some() {
         eprintln!("partial run: combine the outputs with `singular suite merge DIR...`");
         return Ok(ExitCode::SUCCESS);
     }

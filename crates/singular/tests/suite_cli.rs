@@ -77,7 +77,11 @@ fn same_seed_same_report_and_shards_merge_byte_identical() {
     // a second local run of the same seed, from scratch
     let b = scratch("local_again");
     ok(&suite(&[], &b), "second local suite");
-    assert_eq!(summary(&a), summary(&b), "two runs of one seed must write the same report");
+    assert_eq!(
+        summary(&a),
+        summary(&b),
+        "two runs of one seed must write the same report"
+    );
     for f in ["boundary_radial.md", "all.json", "summary.md"] {
         let x = std::fs::read(a.join("report").join(f)).expect("report file");
         let y = std::fs::read(b.join("report").join(f)).expect("report file");
@@ -99,7 +103,11 @@ fn same_seed_same_report_and_shards_merge_byte_identical() {
         .output()
         .expect("merge");
     ok(&o, "merge");
-    assert_eq!(summary(&merged), summary(&a), "merged shards must equal the local run byte for byte");
+    assert_eq!(
+        summary(&merged),
+        summary(&a),
+        "merged shards must equal the local run byte for byte"
+    );
     // merging an incomplete set is an error naming the count
     let o = Command::new(env!("CARGO_BIN_EXE_singular"))
         .args(["suite", "merge"])
@@ -110,7 +118,10 @@ fn same_seed_same_report_and_shards_merge_byte_identical() {
         .expect("merge");
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("units have no result") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains("units have no result") && err.lines().count() == 1,
+        "{err}"
+    );
 }
 
 #[test]
@@ -125,7 +136,10 @@ fn bad_suite_flags_are_one_line_errors() {
         let o = suite(&args, &d);
         assert_eq!(o.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(needle) && err.trim().lines().count() == 1, "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && err.trim().lines().count() == 1,
+            "{args:?}: {err}"
+        );
     }
 }
 
@@ -152,6 +166,13 @@ fn ray_with_a_worker_killed_equals_the_local_run() {
         .expect("spawn ray_suite.py");
     let stdout = String::from_utf8_lossy(&o.stdout);
     ok(&o, "ray_suite.py");
-    assert!(stdout.contains("killed worker process"), "no worker was killed: {stdout}");
-    assert_eq!(summary(&out), summary(&a), "the Ray report must equal the local run's byte for byte");
+    assert!(
+        stdout.contains("killed worker process"),
+        "no worker was killed: {stdout}"
+    );
+    assert_eq!(
+        summary(&out),
+        summary(&a),
+        "the Ray report must equal the local run's byte for byte"
+    );
 }

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use controllers::Trajectory;
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use rayon::prelude::*;
@@ -35,6 +36,9 @@ pub struct SuiteConfig {
     pub families: Vec<Family>,
     /// The repository's `robots/` directory.
     pub robots_dir: PathBuf,
+    /// Generate only the cases of these names (a worker running a few units); every case
+    /// depends only on the seed, its family and its index, so the others are not needed.
+    pub only_cases: Option<Vec<String>>,
 }
 
 /// One generated case.
@@ -173,6 +177,25 @@ fn load(robots_dir: &Path, rel: &str) -> Result<RobotModel, RunnerError> {
     Ok(urdf.compile(&ModelOptions::default())?)
 }
 
+/// Whether the start pose of `s` is reached by inverse kinematics from its `initial_q`.
+fn starts_from_seed(model: &RobotModel, s: &Scenario) -> bool {
+    let Some(seed) = &s.sim.initial_q else {
+        return false;
+    };
+    let q = DVector::from_vec(seed.clone());
+    let mut kin = KinematicsData::new(model);
+    update_kinematics(model, &mut kin, &q, &DVector::zeros(model.dof()));
+    let Ok(goal) = s.goal.build(model, &kin.world_from_tip) else {
+        return false;
+    };
+    let r = goal.sample(0.0);
+    let target = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::from(r.position),
+        UnitQuaternion::from_rotation_matrix(&r.rotation),
+    );
+    crate::ik::solve_ik(model, &target, &q, [true; 6]).1 < 1e-9
+}
+
 const CHECK_CONTROLLER: &str = "[controllers.osc_type2]\nkind = \"osc_type2\"\n";
 
 /// Draws the cases of a suite. Deterministic from `cfg`; runs the start IK in parallel.
@@ -198,6 +221,13 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
         .map(|k| {
             let fi = k % cfg.families.len();
             (cfg.families[fi], fi, k / cfg.families.len())
+        })
+        .filter(|(family, _, index)| {
+            cfg.only_cases.as_ref().is_none_or(|names| {
+                names
+                    .iter()
+                    .any(|n| *n == format!("{}_{index:03}", family.name()))
+            })
         })
         .collect();
     slots
@@ -227,6 +257,12 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
                         continue;
                     }
                 };
+                // a cheap single-start IK from the seed first: a draw whose start it cannot
+                // reach is rejected without the multistart search
+                if !starts_from_seed(model, &s) {
+                    last = "the start IK from the drawn seed did not converge".into();
+                    continue;
+                }
                 let p = match crate::run::prepare(&s) {
                     Ok(p) => p,
                     Err(e) => {

@@ -24,6 +24,7 @@ const COLORS: [RGBColor; 10] = [
 ];
 
 type Draw<'a> = dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + 'a;
+type SvgDraw<'a> = dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + 'a;
 
 fn out_err(path: &Path, e: impl std::fmt::Display) -> RunnerError {
     RunnerError::Output {
@@ -42,7 +43,7 @@ fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     if !lo.is_finite() {
         return 0.1..10.0;
     }
-    (lo / 1.5).min(0.5)..(hi * 1.5).max(2.0)
+    lo / 1.5..hi * 1.5
 }
 
 fn ratio_chart<DB: DrawingBackend>(
@@ -61,6 +62,7 @@ where
         fams.iter()
             .flat_map(|f| f.per_case.iter().map(|c| c.type2_ratio)),
     );
+    let range = range.start.min(0.5)..range.end.max(2.0);
     let n = fams.len().max(1);
     let names: Vec<String> = fams.iter().map(|f| f.family.clone()).collect();
     let mut chart = ChartBuilder::on(area)
@@ -206,7 +208,6 @@ where
     let xr = (xs.iter().map(|x| x.1).fold(f64::INFINITY, f64::min) / 1.5).min(xr.start)
         ..xr.end.min(xs.iter().map(|x| x.1).fold(0.0, f64::max) * 1.5);
     let yr = log_range(sw.geomean_rms_position_mm.values().flatten().copied());
-    let yr = (yr.start.min(0.01))..yr.end;
     let mut chart = ChartBuilder::on(area)
         .caption(
             format!(
@@ -227,7 +228,11 @@ where
         .draw()
         .map_err(|e| e.to_string())?;
     for (c, (g, vals)) in sw.geomean_rms_position_mm.iter().enumerate() {
-        let color = COLORS[c % COLORS.len()];
+        let color = if g == "all" {
+            BLACK
+        } else {
+            COLORS[c % COLORS.len()]
+        };
         let line: Vec<(f64, f64)> = xs.iter().map(|(i, x)| (*x, vals[*i])).collect();
         let width = if g == "all" { 3 } else { 1 };
         chart
@@ -258,7 +263,7 @@ fn figure(
     stem: &str,
     size: (u32, u32),
     png_draw: &Draw<'_>,
-    svg_draw: &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    svg_draw: &SvgDraw<'_>,
 ) -> Result<Vec<PathBuf>, RunnerError> {
     crate::report::ensure_font();
     std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e))?;
