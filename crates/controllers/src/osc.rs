@@ -577,6 +577,10 @@ pub(crate) struct Prepared {
     /// `J̇q̇` (6, world).
     pub jdqd: Vector6<f64>,
     pub length: f64,
+    /// The reference sampled at t.
+    pub reference: Reference,
+    /// The tracking error against it.
+    pub error: TrackingError,
 }
 
 impl TorqueCommon {
@@ -649,6 +653,8 @@ impl TorqueCommon {
             fstar,
             jdqd: ctx.kin.bias_acceleration,
             length,
+            reference,
+            error,
         })
     }
 

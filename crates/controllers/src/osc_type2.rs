@@ -34,6 +34,7 @@ use singularity::{Factor, TaskSpace};
 use crate::controller::{Controller, StepContext};
 use crate::error::{at_least_one, non_negative, positive, unit_interval};
 use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
+use crate::osc_type2_need::{need_step, NeedParams, NeedState};
 use crate::path::{saturated_goal_law, LinePath};
 use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
 use crate::solution::{CommandKind, Solution, Status};
@@ -52,10 +53,48 @@ pub enum BoundaryJacobian {
     RadialCollapsed,
 }
 
+/// Which type-II law `kind = "osc_type2"` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Type2Variant {
+    /// Handling on need (default): the reference is bent inside the reachable shell, and each
+    /// singular direction is collapsed only as far as the joint velocity and torque limits
+    /// require ([`crate::osc_type2_need`]).
+    #[default]
+    Need,
+    /// The literal reconstruction of seed 000: σ-band state machine with fold-back and
+    /// collapsed-Jacobian modes (this module).
+    Paper,
+}
+
 /// Parameters of `kind = "osc_type2"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OscType2Params {
+    /// Which law. Default `need`; `paper` is seed 000's state machine. Fields marked
+    /// *(paper)* are read only by `paper`, fields marked *(need)* only by `need`.
+    pub variant: Type2Variant,
+    /// *(need)* Width w of the soft knee of the reach projection (m). Default 0.001 [tuned on
+    /// our own random paths].
+    pub reach_knee: f64,
+    /// *(need)* Elbow indicator ι (|sin| of the elbow angle) the reach projection keeps the
+    /// desired wrist at. Default 0.02 [tuned].
+    pub reach_indicator: f64,
+    /// *(need)* Absolute floor of the filtered singular values h_i (scaled σ units).
+    /// Default 0.005 [tuned; the SVF baseline's σ0].
+    pub sigma_floor: f64,
+    /// *(need)* Share s of each joint's velocity and torque limit one singular direction may
+    /// demand before it is collapsed. Default 1.2 [tuned: the velocity barrier and the effort
+    /// clip are soft, a little overdrive pays].
+    pub limit_share: f64,
+    /// *(need)* Leave a collapsed Type-2 direction along ±ṽ_s when the demand lies on the side
+    /// the fold opens to, and damp the motion along it. Default true.
+    pub escape: bool,
+    /// *(need)* |∂σ̃_s/∂s| above which the smallest direction counts as Type-2 (scaled σ per
+    /// rad). Default 0.1 [STAND-IN].
+    pub escape_rate: f64,
+    /// *(need)* Largest joint step of the escape target (rad). Default 0.3 [STAND-IN].
+    pub escape_step: f64,
     /// K_p on the position error (1/s²). Default 400 [STAND-IN].
     pub k_p: f64,
     /// K_v on the linear velocity error (1/s). Default 40 [STAND-IN].
@@ -64,7 +103,7 @@ pub struct OscType2Params {
     pub k_p_orientation: Option<f64>,
     /// K_v on the angular velocity error (1/s); default = `k_v`.
     pub k_v_orientation: Option<f64>,
-    /// ε_b: boundary region when the analysis' boundary indicator drops below it.
+    /// *(paper)* ε_b: boundary region when the analysis' boundary indicator drops below it.
     /// Default sin 5° = 0.0872 [STAND-IN, math-spec §6.1].
     pub epsilon_boundary: f64,
     /// ε_i: internal region when the scaled σ̃_min drops below it. Default 0.035
@@ -121,6 +160,14 @@ pub struct OscType2Params {
 impl Default for OscType2Params {
     fn default() -> Self {
         OscType2Params {
+            variant: Type2Variant::Need,
+            reach_knee: 0.001,
+            reach_indicator: 0.02,
+            sigma_floor: 0.005,
+            limit_share: 1.2,
+            escape: true,
+            escape_rate: 0.1,
+            escape_step: 0.3,
             k_p: 400.0,
             k_v: 40.0,
             k_p_orientation: None,
@@ -161,6 +208,12 @@ impl OscType2Params {
     /// Checks every field (joint indices against the model in [`OscType2::new`]).
     pub fn validate(&self) -> Result<(), ControllerError> {
         self.osc().validate()?;
+        positive("reach_knee", self.reach_knee)?;
+        unit_interval("reach_indicator", self.reach_indicator)?;
+        positive("sigma_floor", self.sigma_floor)?;
+        positive("limit_share", self.limit_share)?;
+        non_negative("escape_rate", self.escape_rate)?;
+        positive("escape_step", self.escape_step)?;
         positive("epsilon_boundary", self.epsilon_boundary)?;
         positive("epsilon_internal", self.epsilon_internal)?;
         at_least_one("hysteresis", self.hysteresis)?;
@@ -240,6 +293,7 @@ pub struct OscType2 {
     resume_start: f64,
     d_hat: Vector6<f64>,
     last_indicator: Option<f64>,
+    need: NeedState,
 }
 
 impl OscType2 {
@@ -288,6 +342,15 @@ impl OscType2 {
             resume_start: 0.0,
             d_hat: Vector6::zeros(),
             last_indicator: None,
+            need: NeedState::new(
+                m,
+                n,
+                model
+                    .joints()
+                    .iter()
+                    .map(|j| j.kind.is_rotational())
+                    .collect(),
+            ),
         })
     }
 
@@ -529,6 +592,7 @@ impl Controller for OscType2 {
         self.have_last = false;
         self.d_hat = Vector6::zeros();
         self.last_indicator = None;
+        self.need.reset();
         self.common.sol.command.fill(0.0);
         self.common.sol.begin();
     }
@@ -539,6 +603,28 @@ impl Controller for OscType2 {
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };
+        if p.variant == Type2Variant::Need {
+            let np = NeedParams {
+                k_p: kp,
+                k_v: kv,
+                indicator: p.reach_indicator,
+                knee: p.reach_knee,
+                sigma_floor: p.sigma_floor,
+                limit_share: p.limit_share,
+                escape: p.escape,
+                escape_rate: p.escape_rate,
+                escape_step: p.escape_step,
+                joints: [p.shoulder_joint, p.elbow_joint, p.wrist_joint],
+            };
+            need_step(&mut self.common, &mut self.need, &np, ctx, &prep);
+            self.mode = match self.common.sol.status {
+                Status::BoundaryFoldBack => Type2Mode::Boundary,
+                Status::InternalCollapsed => Type2Mode::Internal,
+                _ => Type2Mode::Normal,
+            };
+            self.common.finish(&ctx.kin.qd);
+            return &self.common.sol;
+        }
         let m = self.common.map.dim();
         let rep = &ctx.analysis.report;
         let ind = rep.classification.boundary_indicator;

@@ -8,6 +8,14 @@
 //! potential of math-spec §6.3 (`ζ_null = −k_null Ṽ_nullᵀ ∇V`), which turns the singular
 //! direction away from the commanded motion at a Type-1 singularity; with `"none"` they are 0
 //! (the degenerate components are simply removed).
+//!
+//! Self-motion exists only at a Type-1 singularity (seed 001, Lemma 4.2). Each tick the smallest
+//! mode is tested online: `c = ∂σ̃_s/∂s` along `q + s ṽ_s`, `c = ũ_sᵀ W dJ[ṽ_s] ṽ_s` (one
+//! directional Jacobian derivative). `|c| > type2_rate` means the null motion leaves the singular
+//! set (Type-2): no self-motion is reported, and the free component is driven only when the
+//! demand along ũ_s lies on the side the null motion can reach (`ũ_sᵀ ẋ̃_r · c > 0`; the tip
+//! moves by `σ̃_s s + ½ c s²` along ũ_s). Otherwise it is held at 0, which stops the
+//! enter/leave cycle at a Type-2 border with an unreachable goal.
 
 use nalgebra::{DVector, Vector6};
 use robot_model::RobotModel;
@@ -49,6 +57,10 @@ pub struct VirtualControlParams {
     pub symmetry_breaking: f64,
     /// Closed-loop gain K (1/s). Default 20 [STAND-IN].
     pub gain: f64,
+    /// |∂σ̃_s/∂s| above which the smallest mode counts as Type-2 (dimensionless, scaled σ per
+    /// rad). Default 0.1 [STAND-IN: exact Type-1 points give 0, the planar 3R's θ2 = 0 gives
+    /// about 1].
+    pub type2_rate: f64,
     /// Task rows. Default `full`.
     pub task: TaskSelection,
 }
@@ -62,6 +74,7 @@ impl Default for VirtualControlParams {
             null_gain: 2.0,
             symmetry_breaking: 1.0,
             gain: 20.0,
+            type2_rate: 0.1,
             task: TaskSelection::Full,
         }
     }
@@ -82,6 +95,7 @@ impl VirtualControlParams {
         non_negative("null_gain", self.null_gain)?;
         non_negative("symmetry_breaking", self.symmetry_breaking)?;
         non_negative("gain", self.gain)?;
+        non_negative("type2_rate", self.type2_rate)?;
         Ok(())
     }
 }
@@ -140,6 +154,7 @@ pub struct VirtualControl {
     ws: PotentialWorkspace,
     singular_prev: [bool; 6],
     zeta: DVector<f64>,
+    fold: crate::jacobian_derivative::FoldRateWorkspace,
 }
 
 impl VirtualControl {
@@ -156,6 +171,13 @@ impl VirtualControl {
             ws: PotentialWorkspace::new(model.dof()),
             singular_prev: [false; 6],
             zeta: DVector::zeros(model.dof()),
+            fold: crate::jacobian_derivative::FoldRateWorkspace::new(
+                model
+                    .joints()
+                    .iter()
+                    .map(|j| j.kind.is_rotational())
+                    .collect(),
+            ),
         })
     }
 }
@@ -233,6 +255,27 @@ impl VelocityMethod for VirtualControl {
         } else {
             0.0
         };
+        // Type-1 or Type-2: c = ũ_sᵀ W dJ[ṽ_s] ṽ_s of the smallest mode
+        let mut type2 = false;
+        let mut reachable = true;
+        if singular[last] && last < svd.v.ncols() {
+            let kin = input.ctx.kin;
+            let c = crate::jacobian_derivative::fold_rate(
+                &kin.jacobian,
+                &kin.axis_world,
+                svd,
+                last,
+                input.map.rows(),
+                |i| input.map.weight(i, input.length),
+                &mut self.fold,
+            );
+            let mut demand = 0.0;
+            for i in 0..input.map.dim().min(svd.u.nrows()) {
+                demand += svd.u[(i, last)] * input.xdot_scaled.get(i).copied().unwrap_or(0.0);
+            }
+            type2 = c.abs() > self.params.type2_rate;
+            reachable = !type2 || demand * c > 0.0;
+        }
         // the singular modes are a suffix of the sorted spectrum: rank = leading regular modes
         let rank = singular
             .iter()
@@ -244,7 +287,7 @@ impl VelocityMethod for VirtualControl {
             input.xdot_scaled,
             rank,
             |i| {
-                if !align {
+                if !align || !reachable {
                     return 0.0;
                 }
                 let mut c = 0.0;
@@ -261,7 +304,7 @@ impl VelocityMethod for VirtualControl {
         );
         sol.status = if r == 0 {
             Status::Tracking
-        } else if align && potential > 1e-9 {
+        } else if align && potential > 1e-9 && !type2 {
             Status::SelfMotion
         } else {
             Status::NearSingular

@@ -1,4 +1,4 @@
-//! Pins seed 000's comparison on the NTU arm (ideal variant, ideal rigid-body loop, RK4 at
+//! Pins seed 000's comparison, with the literal type-II reconstruction (`variant = "paper"`), on the NTU arm (ideal variant, ideal rigid-body loop, RK4 at
 //! 1 kHz, joint stops and limits on) with the stand-in scenarios of math-spec §6.5:
 //! * B (boundary, 5 cm beyond reach and back): RMS osc_type2 < osc_svf < osc_dls; fold-back
 //!   reported in the window where the desired trajectory is outside the regular region;
@@ -47,10 +47,23 @@ fn run(model: &robot_model::RobotModel, spec: &ControllerSpec, sc: &Scenario) ->
     log
 }
 
+/// The paper's type-II law with default parameters.
+fn paper(p: OscType2Params) -> ControllerSpec {
+    ControllerSpec::OscType2(OscType2Params {
+        variant: Type2Variant::Paper,
+        ..p
+    })
+}
+
 fn type1_and_type2(model: &robot_model::RobotModel, sc: &Scenario) -> [(String, RunLog); 3] {
     let kinds = ["osc_type2", "osc_svf", "osc_dls"];
     kinds.map(|k| {
-        let log = run(model, &ControllerSpec::default_for(k).unwrap(), sc);
+        let spec = if k == "osc_type2" {
+            paper(Default::default())
+        } else {
+            ControllerSpec::default_for(k).unwrap()
+        };
+        let log = run(model, &spec, sc);
         println!(
             "{:3} {k:10} RMS {:.6} m  max {:.6} m  modes {:?}",
             sc.name,
@@ -158,7 +171,7 @@ fn internal_scenario_from_the_aligned_branch_ranking_and_null_space_benefit() {
     );
     assert!(a < 0.75 && b > 0.8 && b < 1.5);
     // without the null-space potential the singular direction is never turned away
-    let spec = ControllerSpec::OscType2(OscType2Params {
+    let spec = paper(OscType2Params {
         null_space_motion: false,
         ..Default::default()
     });
@@ -173,7 +186,7 @@ fn internal_scenario_from_the_aligned_branch_ranking_and_null_space_benefit() {
     println!("error at the exit of the internal region (t = {:.3} s): with null motion {e_on:.5} m, without {e_off:.5} m; RMS {:.5} vs {:.5}", t2.ticks[exit].t, t2.rms(), off.rms());
     assert!(e_on < e_off && t2.rms() < off.rms());
     // optional blending runs and stays in the same error class
-    let spec = ControllerSpec::OscType2(OscType2Params {
+    let spec = paper(OscType2Params {
         blend: true,
         ..Default::default()
     });

@@ -1,7 +1,40 @@
 //! Scenario expectations, checked after the runs: each failure is one line naming the claim.
 
 use crate::run::RunOutput;
-use crate::scenario::Scenario;
+use crate::scenario::{HandleClaim, Scenario};
+use crate::trace::RunSummary;
+
+/// Total time (s) the run reported `status` (from its mode changes; a run's status before the
+/// first change is `tracking`, and `saturated` counts as `tracking`).
+pub fn status_time(sm: &RunSummary, duration: f64, status: &str) -> f64 {
+    let mut total = 0.0;
+    let (mut since, mut current) = (0.0, "tracking");
+    for m in &sm.mode_changes {
+        if current == status {
+            total += m.t - since;
+        }
+        since = m.t;
+        current = m.to.as_str();
+    }
+    if current == status {
+        total += (duration - since).max(0.0);
+    }
+    total
+}
+
+/// Fraction of the steps after settling (the first 10 % skipped) whose summed contact force is
+/// inside `[lo, hi]`, and how many steps that was.
+fn in_band_fraction(contact_force: &[f64], lo: f64, hi: f64) -> (f64, usize) {
+    let skip = contact_force.len() / 10;
+    let tail = &contact_force[skip.min(contact_force.len())..];
+    let out = tail.iter().filter(|f| **f < lo || **f > hi).count();
+    let inside = if tail.is_empty() {
+        0.0
+    } else {
+        1.0 - out as f64 / tail.len() as f64
+    };
+    (inside, tail.len())
+}
 
 /// Returns the failed expectations (empty when all hold). `runs` are (label, output).
 pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<String> {
@@ -35,30 +68,82 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
         let band_applies = e.contact_labels.is_empty() || e.contact_labels.contains(label);
         if let (Some([lo, hi]), true) = (e.contact_force_band, band_applies) {
             // after the first contact has settled (skip 10 % of the run)
-            let skip = r.contact_force.len() / 10;
-            let tail = &r.contact_force[skip.min(r.contact_force.len())..];
-            let out = tail.iter().filter(|f| **f < lo || **f > hi).count();
-            let inside = if tail.is_empty() {
-                0.0
-            } else {
-                1.0 - out as f64 / tail.len() as f64
-            };
+            let (inside, steps) = in_band_fraction(&r.contact_force, lo, hi);
             if !(inside >= e.contact_in_band_fraction) {
                 fails.push(format!(
                     "{label}: summed contact force in [{lo}, {hi}] N in only {:.0} % of {} steps (need {:.0} %)",
                     inside * 100.0,
-                    tail.len(),
+                    steps,
                     e.contact_in_band_fraction * 100.0
                 ));
             }
         }
     }
+    let keep = 1.0 - e.ranking_margin;
     for w in e.ranking.windows(2) {
         if let (Some(a), Some(b)) = (get(&w[0]), get(&w[1])) {
-            if !(a.summary.rms_position_error < b.summary.rms_position_error) {
+            if !(a.summary.rms_position_error < keep * b.summary.rms_position_error) {
                 fails.push(format!(
-                    "ranking: {} ({:.6} m) is not below {} ({:.6} m)",
-                    w[0], a.summary.rms_position_error, w[1], b.summary.rms_position_error
+                    "ranking: {} ({:.6} m) is not below {} ({:.6} m) by the margin {:.0} %",
+                    w[0],
+                    a.summary.rms_position_error,
+                    w[1],
+                    b.summary.rms_position_error,
+                    e.ranking_margin * 100.0
+                ));
+            }
+        }
+    }
+    for (a, b, ratio) in &e.rms_ratio_below {
+        if let (Some(ra), Some(rb)) = (get(a), get(b)) {
+            let (ea, eb) = (ra.summary.rms_position_error, rb.summary.rms_position_error);
+            if !(ea <= ratio * eb) {
+                fails.push(format!(
+                    "{a}: RMS position error {ea:.6} m is not ≤ {ratio} × {b}'s {eb:.6} m"
+                ));
+            }
+        }
+    }
+    if let Some([lo, hi]) = e.contact_force_band {
+        for [a, b] in &e.in_band_above {
+            if let (Some(ra), Some(rb)) = (get(a), get(b)) {
+                let (fa, _) = in_band_fraction(&ra.contact_force, lo, hi);
+                let (fb, _) = in_band_fraction(&rb.contact_force, lo, hi);
+                if !(fa > fb) {
+                    fails.push(format!(
+                        "{a}: contact in [{lo}, {hi}] N for {:.1} % of the steps, not above {b}'s {:.1} %",
+                        fa * 100.0,
+                        fb * 100.0
+                    ));
+                }
+            }
+        }
+    }
+    for (label, status, lo, hi) in &e.status_time {
+        if let Some(r) = get(label) {
+            let t = status_time(&r.summary, s.sim.duration, status);
+            if !(*lo <= t && t <= *hi) {
+                fails.push(format!(
+                    "{label}: reported {status} for {t:.3} s, outside [{lo}, {hi}] s"
+                ));
+            }
+        }
+    }
+    for (label, max) in &e.max_mode_changes {
+        if let Some(r) = get(label) {
+            let n = r.summary.mode_changes.len();
+            if n > *max {
+                fails.push(format!("{label}: {n} status changes, more than {max}"));
+            }
+        }
+    }
+    for [label, status] in &e.never_see {
+        if let Some(r) = get(label) {
+            if status_time(&r.summary, s.sim.duration, status) > 0.0
+                || r.summary.final_status == *status
+            {
+                fails.push(format!(
+                    "{label}: reported {status}, which cannot occur here"
                 ));
             }
         }
@@ -107,12 +192,29 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
             }
         }
     }
-    for label in &e.must_handle {
-        if let Some(r) = get(label) {
-            if !r.trace.handling.iter().any(|h| *h) && r.summary.mode_changes.is_empty() {
-                fails.push(format!(
-                    "{label}: never entered a singularity-handling mode"
-                ));
+    for claim in &e.must_handle {
+        let Some(r) = get(claim.label()) else {
+            continue;
+        };
+        match claim {
+            HandleClaim::Any(label) => {
+                if !r.trace.handling.iter().any(|h| *h) {
+                    fails.push(format!(
+                        "{label}: never entered a singularity-handling mode"
+                    ));
+                }
+            }
+            HandleClaim::Mode([label, status]) => {
+                let handling = controllers::Status::ALL
+                    .iter()
+                    .any(|st| st.name() == status && crate::run::is_handling(*st));
+                if !handling {
+                    fails.push(format!(
+                        "{label}: {status} is not a singularity-handling status"
+                    ));
+                } else if status_time(&r.summary, s.sim.duration, status) <= 0.0 {
+                    fails.push(format!("{label}: never reported {status}"));
+                }
             }
         }
     }

@@ -201,9 +201,30 @@ pub struct Expectations {
     /// Pairs `[a, b]`: the exit error of a is smaller than that of b.
     #[serde(default)]
     pub smaller_exit_error: Vec<[String; 2]>,
-    /// Labels whose run must enter a singularity-handling status at least once.
+    /// Runs that must enter a singularity-handling status: a label (any handling status) or
+    /// `[label, status]` (that specific handling status, e.g. `"boundary_fold_back"`).
     #[serde(default)]
-    pub must_handle: Vec<String>,
+    pub must_handle: Vec<HandleClaim>,
+    /// A ranking step holds only when the smaller RMS is below `(1 − ranking_margin)` times the
+    /// larger one (a margin above numerical noise). Default 0.
+    #[serde(default)]
+    pub ranking_margin: f64,
+    /// `[a, b, r]`: RMS position error of a ≤ r × that of b.
+    #[serde(default)]
+    pub rms_ratio_below: Vec<(String, String, f64)>,
+    /// `[a, b]`: the contact in-band fraction of a (band `contact_force_band`) exceeds b's.
+    #[serde(default)]
+    pub in_band_above: Vec<[String; 2]>,
+    /// `[label, status, min_s, max_s]`: total time the controller reports `status` lies in
+    /// `[min_s, max_s]` (s).
+    #[serde(default)]
+    pub status_time: Vec<(String, String, f64, f64)>,
+    /// `[label, n]`: at most n status changes over the run (no limit cycle).
+    #[serde(default)]
+    pub max_mode_changes: Vec<(String, usize)>,
+    /// `[label, status]`: the controller never reports `status`.
+    #[serde(default)]
+    pub never_see: Vec<[String; 2]>,
     /// `[label, status]`: under `label`, the controller reports `status` (its snake-case name,
     /// e.g. `"self_motion"`) at least once.
     #[serde(default)]
@@ -232,11 +253,37 @@ impl Default for Expectations {
             no_nan: true,
             smaller_exit_error: Vec::new(),
             must_handle: Vec::new(),
+            ranking_margin: 0.0,
+            rms_ratio_below: Vec::new(),
+            in_band_above: Vec::new(),
+            status_time: Vec::new(),
+            max_mode_changes: Vec::new(),
+            never_see: Vec::new(),
             crosses: Vec::new(),
             must_see: Vec::new(),
             contact_force_band: None,
             contact_in_band_fraction: default_in_band(),
             contact_labels: Vec::new(),
+        }
+    }
+}
+
+/// One `must_handle` entry: a label, or `[label, status]`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum HandleClaim {
+    /// Any singularity-handling status.
+    Any(String),
+    /// This handling status.
+    Mode([String; 2]),
+}
+
+impl HandleClaim {
+    /// The controller label.
+    pub fn label(&self) -> &String {
+        match self {
+            HandleClaim::Any(l) => l,
+            HandleClaim::Mode([l, _]) => l,
         }
     }
 }
@@ -388,8 +435,18 @@ impl Scenario {
             .expect
             .ranking
             .iter()
-            .chain(self.expect.must_handle.iter())
+            .chain(self.expect.must_handle.iter().map(HandleClaim::label))
             .chain(self.expect.smaller_exit_error.iter().flatten())
+            .chain(
+                self.expect
+                    .rms_ratio_below
+                    .iter()
+                    .flat_map(|c| [&c.0, &c.1]),
+            )
+            .chain(self.expect.in_band_above.iter().flatten())
+            .chain(self.expect.status_time.iter().map(|c| &c.0))
+            .chain(self.expect.max_mode_changes.iter().map(|c| &c.0))
+            .chain(self.expect.never_see.iter().map(|c| &c[0]))
             .chain(self.expect.contact_labels.iter())
             .chain(self.expect.crosses.iter().map(|c| &c.0))
             .chain(self.expect.must_see.iter().map(|c| &c[0]))
@@ -400,6 +457,51 @@ impl Scenario {
                     format!(
                         "unknown controller label \"{label}\" (labels: {})",
                         self.labels().join(", ")
+                    ),
+                ));
+            }
+        }
+        let e = &self.expect;
+        if !(e.ranking_margin.is_finite() && (0.0..1.0).contains(&e.ranking_margin)) {
+            return Err(self.err(
+                "expect.ranking_margin",
+                format!("must be in [0, 1) (got {})", e.ranking_margin),
+            ));
+        }
+        for (i, c) in e.rms_ratio_below.iter().enumerate() {
+            if !(c.2.is_finite() && c.2 > 0.0) {
+                return Err(self.err(
+                    &format!("expect.rms_ratio_below[{i}]"),
+                    format!("ratio must be > 0 (got {})", c.2),
+                ));
+            }
+        }
+        for (i, c) in e.status_time.iter().enumerate() {
+            if !(c.2.is_finite() && c.3.is_finite() && 0.0 <= c.2 && c.2 <= c.3) {
+                return Err(self.err(
+                    &format!("expect.status_time[{i}]"),
+                    format!("need 0 ≤ min_s ≤ max_s (got {}, {})", c.2, c.3),
+                ));
+            }
+        }
+        let statuses = controllers::Status::ALL.map(|s| s.name());
+        let named = e
+            .must_handle
+            .iter()
+            .filter_map(|c| match c {
+                HandleClaim::Mode([_, s]) => Some(s),
+                HandleClaim::Any(_) => None,
+            })
+            .chain(e.status_time.iter().map(|c| &c.1))
+            .chain(e.never_see.iter().map(|c| &c[1]))
+            .chain(e.must_see.iter().map(|c| &c[1]));
+        for st in named {
+            if !statuses.contains(&st.as_str()) {
+                return Err(self.err(
+                    "expect",
+                    format!(
+                        "unknown status \"{st}\" (statuses: {})",
+                        statuses.join(", ")
                     ),
                 ));
             }

@@ -1,0 +1,315 @@
+//! The default `osc_type2` law (`variant = "need"`): type-II handling that acts only when the
+//! demand cannot be met, for 3-1-2 arms.
+//!
+//! Every tick `(q, q̇, J, J̇q̇, M, b, g, SVD of J̃ = Σ σ̃_i ũ_i ṽ_iᵀ, x_d(t)) => τ`:
+//!
+//! ```text
+//! boundary:  the desired wrist centre W_d = p_d + R_d c_W is kept inside the reachable shell:
+//!            d = ‖W_d − S‖ is replaced by d' = d_k + w tanh((d − d_k)/w) above the knee
+//!            d_k = d(ι) − w (d(ι): the shoulder–wrist distance whose elbow indicator is ι = ε_b),
+//!            with ṗ_d and p̈_d mapped by the same function (continuous fold-back of the goal)
+//! internal:  per singular direction, the smallest h_i that keeps the commanded motion along it
+//!            within the joint limits:
+//!              velocity  |ũ_iᵀ W ẋ_r| / h_i · |ṽ_ij| ≤ s q̇_max,j   (ẋ_r = ẋ_d' + (K_p/K_v) e)
+//!              torque    |ũ_iᵀ W (F* − J̇q̇)| / h_i · |(M ṽ_i)_j| ≤ s (τ_max,j − |b_j + g_j|)
+//!            h_i = (σ̃_i⁴ + need_i⁴ + σ_floor⁴)^¼   (continuous blend: σ̃_i/h_i = 1 full,
+//!                                                   → 0 collapsed)
+//! torque:    J̃_h = Σ h_i ũ_i ṽ_iᵀ,  τ = J̃_hᵀ Λ̃_h W(F*' − J̇q̇) + b + g,  Λ̃_h = (J̃_h M⁻¹ J̃_hᵀ)⁻¹
+//! ```
+//!
+//! Where the demand is feasible, h_i = σ̃_i and the law is plain OSC (no damping error at all),
+//! unlike SVF, whose filter lowers the gain below σ̃ ≈ νσ0 whatever the demand. There is no
+//! state machine and no symmetry-breaking push: the collapsed direction simply receives no
+//! command, and the arm leaves it as the reference moves on. The task acceleration along ũ_i is
+//! `(σ̃_i/h_i)` times the demanded one (the torque-level filter argument of the SVF baseline).
+//!
+//! References: O. Khatib, "A unified approach for motion and force control of robot
+//! manipulators: the operational space formulation", 1987; A. Colomé and C. Torras,
+//! "Closed-loop inverse kinematics for redundant robots: comparative assessment and two
+//! enhancements", 2015 (the filtered-Jacobian OSC this generalises).
+
+use nalgebra::{DMatrix, Vector3, Vector6};
+
+use crate::controller::StepContext;
+use crate::jacobian_derivative::{fold_rate, FoldRateWorkspace};
+use crate::osc::{solve, LambdaInverse, Prepared, TorqueCommon};
+use crate::solution::Status;
+
+/// What the boundary projection of one tick did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReachProjection {
+    /// Shift of the reference position (m, world).
+    pub dp: Vector3<f64>,
+    /// Change of the reference velocity (m/s, world).
+    pub dv: Vector3<f64>,
+    /// Change of the reference acceleration (m/s², world).
+    pub da: Vector3<f64>,
+    /// ‖W_d − S‖ − d(ι) (m): > 0 when the desired wrist lies beyond the kept shell.
+    pub excess: f64,
+    /// The knee is active (the reference is being bent).
+    pub active: bool,
+}
+
+/// The elbow-triangle distance ‖W − S‖ at elbow indicator ι = |sin θ| (θ small, arm nearly
+/// straight): `√(l_u² + l_f² + 2 l_u l_f cos θ)`.
+pub fn shell_distance(l_u: f64, l_f: f64, indicator: f64) -> f64 {
+    let c = (1.0 - indicator.clamp(0.0, 1.0).powi(2)).sqrt();
+    (l_u * l_u + l_f * l_f + 2.0 * l_u * l_f * c)
+        .max(0.0)
+        .sqrt()
+}
+
+/// `(S, W_d, Ẇ_d, Ẅ_d, d_max, knee w) => ReachProjection`: soft radial saturation of the
+/// desired wrist distance, `d' = d_k + w tanh((d − d_k)/w)` above `d_k = d_max − w`.
+pub fn project_reach(
+    s: &Vector3<f64>,
+    w_d: &Vector3<f64>,
+    v_w: &Vector3<f64>,
+    a_w: &Vector3<f64>,
+    d_max: f64,
+    knee: f64,
+) -> ReachProjection {
+    let r = w_d - s;
+    let d = r.norm();
+    let d_k = d_max - knee;
+    let mut out = ReachProjection {
+        excess: d - d_max,
+        ..Default::default()
+    };
+    if !(d > d_k) || !(knee > 0.0) || d <= 0.0 {
+        return out;
+    }
+    let rhat = r / d;
+    let x = (d - d_k) / knee;
+    let th = x.tanh();
+    let sech2 = 1.0 - th * th;
+    let d_new = d_k + knee * th;
+    let vr = rhat.dot(v_w);
+    let ar = rhat.dot(a_w);
+    // d/dt d' = sech² ḋ, d²/dt² d' = sech² d̈ − 2 sech² tanh ḋ²/w
+    let vr_new = sech2 * vr;
+    let ar_new = sech2 * ar - 2.0 * sech2 * th * vr * vr / knee;
+    out.dp = rhat * (d_new - d);
+    out.dv = rhat * (vr_new - vr);
+    out.da = rhat * (ar_new - ar);
+    out.active = true;
+    out
+}
+
+/// Buffers and state of the need-based law.
+#[derive(Debug, Clone)]
+pub(crate) struct NeedState {
+    j_h: DMatrix<f64>,
+    fold: FoldRateWorkspace,
+    /// The status hysteresis: a direction counts as collapsed below `σ̃/h < 0.5`, and stops
+    /// counting above 0.6.
+    collapsed: bool,
+    /// The reference was bent by the boundary projection on the last tick.
+    pub folding: bool,
+}
+
+impl NeedState {
+    pub fn new(m: usize, n: usize, rotational: Vec<bool>) -> Self {
+        NeedState {
+            j_h: DMatrix::zeros(m, n),
+            fold: FoldRateWorkspace::new(rotational),
+            collapsed: false,
+            folding: false,
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.collapsed = false;
+        self.folding = false;
+    }
+}
+
+/// The parameters the need-based law reads (a view of `OscType2Params`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NeedParams {
+    pub k_p: Vector6<f64>,
+    pub k_v: Vector6<f64>,
+    pub indicator: f64,
+    pub knee: f64,
+    pub sigma_floor: f64,
+    pub limit_share: f64,
+    pub escape: bool,
+    pub escape_rate: f64,
+    pub escape_step: f64,
+    pub joints: [usize; 3],
+}
+
+/// One tick of the need-based law into `common.sol` (status and diagnostics set; the caller
+/// runs `common.finish`).
+pub(crate) fn need_step(
+    common: &mut TorqueCommon,
+    st: &mut NeedState,
+    p: &NeedParams,
+    ctx: &StepContext<'_>,
+    prep: &Prepared,
+) {
+    let kin = ctx.kin;
+    let body = |i: usize| kin.body_pos.get(i).copied().unwrap_or_else(Vector3::zeros);
+    let (s, e, w) = (body(p.joints[0]), body(p.joints[1]), body(p.joints[2]));
+    let (l_u, l_f) = ((e - s).norm(), (w - e).norm());
+    // boundary: bend the reference inside the reachable shell
+    let r = &prep.reference;
+    let tip = kin.world_from_tip;
+    let c_w_tip = tip.rotation.to_rotation_matrix().transpose() * (w - tip.translation.vector);
+    let arm = r.rotation * c_w_tip;
+    let w_d = r.position + arm;
+    let om = r.angular_velocity;
+    let v_w = r.velocity + om.cross(&arm);
+    let a_w = r.acceleration + r.angular_acceleration.cross(&arm) + om.cross(&om.cross(&arm));
+    let proj = if l_u > 0.0 && l_f > 0.0 {
+        project_reach(
+            &s,
+            &w_d,
+            &v_w,
+            &a_w,
+            shell_distance(l_u, l_f, p.indicator),
+            p.knee,
+        )
+    } else {
+        ReachProjection::default()
+    };
+    let mut fstar = prep.fstar;
+    let mut pose_err = prep.error.pose;
+    let mut vel_ref = r.twist();
+    for i in 0..3 {
+        fstar[i] += p.k_p[i] * proj.dp[i] + p.k_v[i] * proj.dv[i] + proj.da[i];
+        pose_err[i] += proj.dp[i];
+        vel_ref[i] += proj.dv[i];
+    }
+    st.folding = proj.active && proj.excess > -0.5 * p.knee;
+    // internal: the smallest h per direction that the limits allow
+    let length = prep.length;
+    let a = common.scaled_task(&(fstar - prep.jdqd), length);
+    let mut xr = vel_ref;
+    for i in 0..6 {
+        if p.k_v[i] > 0.0 {
+            xr[i] += p.k_p[i] / p.k_v[i] * pose_err[i];
+        }
+    }
+    let xr = common.scaled_task(&xr, length);
+    let m = common.map.dim();
+    let svd = &ctx.analysis.report.scaled;
+    let n = common.j_scaled.ncols();
+    let share = p.limit_share;
+    let mut h = [0.0f64; 6];
+    let mut min_ratio = 1.0f64;
+    let dyn_ = &common.dynamics;
+    for (i, hi) in h.iter_mut().enumerate().take(m) {
+        let sigma = svd.sigma.get(i).copied().unwrap_or(0.0);
+        let (mut dem_v, mut dem_a) = (0.0, 0.0);
+        for row in 0..m {
+            let u = svd.u[(row, i)];
+            dem_v += u * xr[row];
+            dem_a += u * a[row];
+        }
+        let mut need = 0.0f64;
+        for j in 0..n {
+            let vj = svd.v[(j, i)].abs();
+            let qd_max = share * common.limits.velocity[j];
+            if qd_max.is_finite() && qd_max > 0.0 {
+                need = need.max(dem_v.abs() * vj / qd_max);
+            }
+            let mut mv = 0.0;
+            for k in 0..n {
+                mv += dyn_.mass_matrix[(j, k)] * svd.v[(k, i)];
+            }
+            let avail = share * (common.limits.effort[j] - common.bias[j].abs());
+            if common.limits.effort[j].is_finite() {
+                let avail = avail.max(0.05 * common.limits.effort[j]);
+                need = need.max(dem_a.abs() * mv.abs() / avail);
+            }
+        }
+        let f = p.sigma_floor;
+        *hi = (sigma.powi(4) + need.powi(4) + f.powi(4)).sqrt().sqrt();
+        if *hi > 0.0 {
+            min_ratio = min_ratio.min(sigma / *hi);
+        }
+    }
+    // escape from a collapsed Type-2 direction (and damping of it)
+    let mut a = a;
+    let last = m - 1;
+    let sigma_s = svd.sigma.get(last).copied().unwrap_or(0.0);
+    let collapse = if h[last] > 0.0 {
+        1.0 - sigma_s / h[last]
+    } else {
+        0.0
+    };
+    if p.escape && collapse > 0.0 && last < svd.v.ncols() {
+        let map = common.map;
+        let c = fold_rate(
+            &kin.jacobian,
+            &kin.axis_world,
+            svd,
+            last,
+            map.rows(),
+            |i| map.weight(i, length),
+            &mut st.fold,
+        );
+        let mut e_s = 0.0;
+        for (i, &r) in map.rows().iter().enumerate() {
+            e_s += svd.u[(i, last)] * pose_err[r] * map.weight(i, length);
+        }
+        let sd: f64 = st
+            .fold
+            .v_s
+            .iter()
+            .zip(kin.qd.iter())
+            .map(|(v, q)| v * q)
+            .sum();
+        // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
+        // on the side the fold opens to
+        let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {
+            e_s.signum() * (2.0 * e_s.abs() / c.abs()).sqrt().min(p.escape_step)
+        } else {
+            0.0
+        };
+        let w = collapse * collapse;
+        let s_acc = w * (p.k_p[0] * target - p.k_v[0] * sd);
+        for row in 0..m {
+            a[row] += svd.u[(row, last)] * h[last] * s_acc;
+        }
+    }
+    // J̃_h = Σ h_i ũ_i ṽ_iᵀ
+    st.j_h.fill(0.0);
+    for (i, hi) in h.iter().enumerate().take(m) {
+        for row in 0..m {
+            let uh = svd.u[(row, i)] * hi;
+            for col in 0..n {
+                st.j_h[(row, col)] += uh * svd.v[(col, i)];
+            }
+        }
+    }
+    let info = solve(
+        &st.j_h,
+        m,
+        &common.dynamics.chol,
+        &common.bias,
+        &a,
+        LambdaInverse::Cholesky,
+        None,
+        &mut common.ws,
+        &mut common.sol.command,
+    );
+    st.collapsed = if st.collapsed {
+        min_ratio < 0.6
+    } else {
+        min_ratio < 0.5
+    };
+    let near_boundary = ctx.analysis.report.classification.boundary_indicator < 2.0 * p.indicator;
+    common.sol.status = if st.folding || (st.collapsed && near_boundary) {
+        Status::BoundaryFoldBack
+    } else if st.collapsed {
+        Status::InternalCollapsed
+    } else {
+        Status::Tracking
+    };
+    let d = &mut common.sol.diagnostics;
+    d.task_rank = info.rank;
+    d.phi = min_ratio;
+    d.filter = min_ratio;
+}
