@@ -4,11 +4,16 @@ use crate::run::RunOutput;
 use crate::scenario::{HandleClaim, Scenario};
 use crate::trace::RunSummary;
 
-/// Total time (s) the run reported `status` (from its mode changes; a run's status before the
-/// first change is `tracking`, and `saturated` counts as `tracking`).
+/// Total time (s) the run reported `status` (from its mode changes: the status before the first
+/// change is that change's `from`, or the final status when nothing changed; `saturated`
+/// counts as `tracking`).
 pub fn status_time(sm: &RunSummary, duration: f64, status: &str) -> f64 {
     let mut total = 0.0;
-    let (mut since, mut current) = (0.0, "tracking");
+    let first = sm
+        .mode_changes
+        .first()
+        .map_or(sm.final_status.as_str(), |m| m.from.as_str());
+    let (mut since, mut current) = (0.0, first);
     for m in &sm.mode_changes {
         if current == status {
             total += m.t - since;
