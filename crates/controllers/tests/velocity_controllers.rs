@@ -231,23 +231,37 @@ fn virtual_control_internal_motion_at_type1_and_escape_at_type2() {
         pot[pot.len() - 1] < 0.75 * pot[0] && pot.windows(2).all(|w| w[1] <= w[0] + 1e-9),
         "the null motion turns the singular direction away"
     );
-    // Type-2, θ2 = 0: the null motion (1, −2, 1) leaves the singular set
+    // Type-2, θ2 = 0: the null motion (1, −2, 1) leaves the singular set; there is no
+    // self-motion, and the free component is driven only toward the side the fold opens to
     let th = [t1, 0.0, 0.5];
-    let (_, sig, st, qs) = planar_3r_at(th, singular_command(th), 200);
-    let dq = &qs[1] - &qs[0];
-    println!(
-        "θ2 = 0: first step {:?}, σ̃_min {:.2e} → {:.2e}",
-        dq.as_slice(),
-        sig[0],
-        sig[sig.len() - 1]
-    );
-    assert!(matches!(st[0], Status::SelfMotion | Status::NearSingular));
-    assert!(
-        (dq[1] / dq[0] + 2.0).abs() < 1e-6 && (dq[2] / dq[0] - 1.0).abs() < 1e-6,
-        "null vector (1, −2, 1)"
-    );
-    assert!(
-        sig[sig.len() - 1] > 10.0 * sig[0].max(1e-6),
-        "Type-2: null motion escapes"
-    );
+    let mut escaped = 0;
+    for sign in [1.0, -1.0] {
+        let (_, sig, st, qs) = planar_3r_at(th, singular_command(th) * sign, 200);
+        let dq = &qs[1] - &qs[0];
+        println!(
+            "θ2 = 0, command × {sign}: first step {:?}, σ̃_min {:.2e} → {:.2e}",
+            dq.as_slice(),
+            sig[0],
+            sig[sig.len() - 1]
+        );
+        assert!(
+            st.iter().all(|s| *s != Status::SelfMotion),
+            "no self-motion at Type-2"
+        );
+        assert_eq!(st[0], Status::NearSingular);
+        if dq.norm() > 1e-12 {
+            assert!(
+                (dq[1] / dq[0] + 2.0).abs() < 1e-6 && (dq[2] / dq[0] - 1.0).abs() < 1e-6,
+                "null vector (1, −2, 1)"
+            );
+            assert!(
+                sig[sig.len() - 1] > 10.0 * sig[0].max(1e-6),
+                "Type-2: null motion escapes"
+            );
+            escaped += 1;
+        } else {
+            assert!(sig[sig.len() - 1] < 1e-6, "held at the border");
+        }
+    }
+    assert_eq!(escaped, 1, "escape on exactly one side of the fold");
 }
