@@ -168,9 +168,30 @@ fn report_sizes() {
 
 fn bench_record(c: &mut Criterion) {
     report_sizes();
-    for (name, contacts) in [
-        ("record_6dof_sample", false),
-        ("record_6dof_sample_2_contacts", true),
+    let level1 = McapOptions {
+        zstd_level: 1,
+        ..McapOptions::default()
+    };
+    let stored = McapOptions {
+        compress: false,
+        ..McapOptions::default()
+    };
+    let hz100 = McapOptions {
+        rate: RecordRate::Hz(100.0),
+        ..McapOptions::default()
+    };
+    // The default, then peers in the same run that isolate the compressor's share (zstd level 1,
+    // no compression) and the cost of an offered sample at 100 Hz (9 of 10 dropped).
+    for (name, contacts, opts) in [
+        ("record_6dof_sample", false, McapOptions::default()),
+        (
+            "record_6dof_sample_2_contacts",
+            true,
+            McapOptions::default(),
+        ),
+        ("record_6dof_sample_zstd1", false, level1),
+        ("record_6dof_sample_uncompressed", false, stored),
+        ("record_6dof_offered_at_100hz", false, hz100),
     ] {
         let steps: Vec<Step> = (0..1000).map(|k| step(k as f64 * 1e-3, contacts)).collect();
         c.bench_function(name, |b| {
@@ -182,8 +203,7 @@ fn bench_record(c: &mut Criterion) {
                 while done < iters {
                     let batch = (iters - done).min(50_000);
                     let mut rec =
-                        McapRecorder::new(Cursor::new(Vec::new()), McapOptions::default())
-                            .expect("recorder");
+                        McapRecorder::new(Cursor::new(Vec::new()), opts.clone()).expect("recorder");
                     rec.begin(&header()).expect("begin");
                     let start = Instant::now();
                     for k in 0..batch {

@@ -65,6 +65,7 @@ impl<'a> CdrWriter<'a> {
         }
     }
 
+    #[cfg(test)]
     pub(crate) fn f64_sequence(&mut self, items: impl ExactSizeIterator<Item = f64>) {
         self.sequence_len(items.len());
         for v in items {
@@ -93,7 +94,9 @@ pub(crate) fn encode_string(buf: &mut Vec<u8>, data: &str) {
     w.string(data);
 }
 
-/// `sensor_msgs/msg/JointState`. Empty `velocity`/`effort` iterators give empty arrays.
+/// `sensor_msgs/msg/JointState`. Empty `velocity`/`effort` iterators give empty arrays. The
+/// reference encoder the [`JointStateTemplate`] is tested against.
+#[cfg(test)]
 pub(crate) fn encode_joint_state<S: AsRef<str>>(
     buf: &mut Vec<u8>,
     t_ns: u64,
@@ -109,6 +112,67 @@ pub(crate) fn encode_joint_state<S: AsRef<str>>(
     w.f64_sequence(position);
     w.f64_sequence(velocity);
     w.f64_sequence(effort);
+}
+
+/// A `sensor_msgs/msg/JointState` whose layout is fixed by its names and array lengths. It is
+/// encoded once; each sample then overwrites only the stamp and the values in place, which gives
+/// the same bytes as [`encode_joint_state`] without re-encoding the names.
+pub(crate) struct JointStateTemplate {
+    bytes: Vec<u8>,
+    /// (byte offset of the first value, count) of `position`, `velocity`, `effort`.
+    arrays: [(usize, usize); 3],
+}
+
+impl JointStateTemplate {
+    /// Lays out a message with `names`, `frame_id` "" and arrays of the given lengths.
+    pub(crate) fn new<S: AsRef<str>>(names: &[S], lengths: [usize; 3]) -> Self {
+        let mut bytes = Vec::new();
+        let mut arrays = [(0, 0); 3];
+        let mut w = CdrWriter::new(&mut bytes);
+        w.header(0, "");
+        w.string_sequence(names);
+        for (slot, n) in arrays.iter_mut().zip(lengths) {
+            w.sequence_len(n);
+            if n > 0 {
+                w.align(8);
+            }
+            *slot = (w.buf.len(), n);
+            for _ in 0..n {
+                w.f64(0.0);
+            }
+        }
+        Self { bytes, arrays }
+    }
+
+    /// Sets the header stamp (`builtin_interfaces/Time`, right after the encapsulation header).
+    pub(crate) fn set_time(&mut self, t_ns: u64) {
+        let sec = i32::try_from(t_ns / 1_000_000_000).unwrap_or(i32::MAX);
+        let nanosec = (t_ns % 1_000_000_000) as u32;
+        let at = ENCAPSULATION_CDR_LE.len();
+        if let Some(b) = self.bytes.get_mut(at..at + 8) {
+            b[..4].copy_from_slice(&sec.to_le_bytes());
+            b[4..].copy_from_slice(&nanosec.to_le_bytes());
+        }
+    }
+
+    /// Overwrites array `which` (0 position, 1 velocity, 2 effort) with `values`; extra values
+    /// are ignored, missing ones keep their previous value (callers check the shape first).
+    pub(crate) fn set(&mut self, which: usize, values: impl IntoIterator<Item = f64>) {
+        let Some(&(at, n)) = self.arrays.get(which) else {
+            return;
+        };
+        let Some(dst) = self.bytes.get_mut(at..at + 8 * n) else {
+            return;
+        };
+        for (chunk, v) in dst.chunks_exact_mut(8).zip(values) {
+            chunk.copy_from_slice(&v.to_le_bytes());
+        }
+    }
+
+    /// The encoded message.
+    pub(crate) fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
 }
 
 #[cfg(test)]
@@ -149,5 +213,28 @@ mod tests {
         expect.extend(0u32.to_le_bytes()); // velocity count
         expect.extend(0u32.to_le_bytes()); // effort count
         assert_eq!(buf, expect);
+    }
+
+    #[test]
+    fn template_gives_the_bytes_of_a_full_encode() {
+        let names = ["a", "bb", "ccc", "dddd", "e"];
+        for lengths in [[5, 0, 0], [5, 5, 5], [0, 0, 0], [1, 2, 3]] {
+            let mut tpl = JointStateTemplate::new(&names, lengths);
+            for (k, t_ns) in [0u64, 1_500_000_001, 7_999_999_999_999]
+                .into_iter()
+                .enumerate()
+            {
+                let vals = |w: usize| {
+                    (0..lengths[w]).map(move |i| (i as f64 + 0.25) * (k as f64 - 1.5) + w as f64)
+                };
+                tpl.set_time(t_ns);
+                for w in 0..3 {
+                    tpl.set(w, vals(w));
+                }
+                let mut full = Vec::new();
+                encode_joint_state(&mut full, t_ns, "", &names, vals(0), vals(1), vals(2));
+                assert_eq!(tpl.bytes(), &full[..], "lengths {lengths:?}, t {t_ns}");
+            }
+        }
     }
 }

@@ -95,6 +95,7 @@ mod error;
 mod mcap_recorder;
 mod recorder;
 pub mod schemas;
+pub mod viewers;
 
 pub use data::{
     ContactSample, FrameEdge, HealthCounters, RecordingHeader, Sample, SingularitySample,

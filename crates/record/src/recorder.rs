@@ -43,6 +43,14 @@ pub struct RecordSummary {
 pub trait Recorder {
     /// Registers the run: topics, schemas, robot description, metadata.
     fn begin(&mut self, header: &RecordingHeader) -> Result<(), RecordError>;
+    /// Whether a sample at simulation time `t` (s) would be kept, so the caller can skip
+    /// building samples the recorder drops. Call it at most once per step, before
+    /// [`record`](Self::record): `false` counts the step as offered and dropped (do not record
+    /// it); `true` means "call `record` for this `t`". Default: always `true`.
+    fn wants(&mut self, t: f64) -> bool {
+        let _ = t;
+        true
+    }
     /// Observes one step. May skip it (rate decimation).
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError>;
     /// A text line at simulation time `t` (s), e.g. a mode change.
@@ -55,6 +63,10 @@ pub trait Recorder {
 impl Recorder for () {
     fn begin(&mut self, _header: &RecordingHeader) -> Result<(), RecordError> {
         Ok(())
+    }
+    /// Nothing is kept, so there is nothing to build.
+    fn wants(&mut self, _t: f64) -> bool {
+        false
     }
     fn record(&mut self, _sample: &Sample<'_>) -> Result<(), RecordError> {
         Ok(())
@@ -71,6 +83,9 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
     fn begin(&mut self, header: &RecordingHeader) -> Result<(), RecordError> {
         (**self).begin(header)
     }
+    fn wants(&mut self, t: f64) -> bool {
+        (**self).wants(t)
+    }
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError> {
         (**self).record(sample)
     }
@@ -85,6 +100,9 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
 impl<R: Recorder + ?Sized> Recorder for Box<R> {
     fn begin(&mut self, header: &RecordingHeader) -> Result<(), RecordError> {
         (**self).begin(header)
+    }
+    fn wants(&mut self, t: f64) -> bool {
+        (**self).wants(t)
     }
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError> {
         (**self).record(sample)

@@ -1,0 +1,213 @@
+//! Channel registration: the schemas and channels `begin` adds, in a fixed order (so files stay
+//! byte-identical), and the one function every topic writes a message through.
+
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+use foxglove::schemas::{FrameTransforms, Log, PointCloud, SceneUpdate};
+use foxglove::Encode;
+use mcap::records::MessageHeader;
+
+use crate::schemas::*;
+use crate::{RecordError, RecordingHeader};
+
+/// One registered channel and its running sequence number.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Chan {
+    pub id: u16,
+    pub seq: u32,
+    pub topic: &'static str,
+}
+
+/// Every channel `begin` registers, with the series names of the JointState-shaped ones.
+pub(super) struct Channels {
+    pub robot_description: Chan,
+    pub env_description: Option<Chan>,
+    pub tf: Chan,
+    pub joint_states: Chan,
+    pub singularity: (Chan, Vec<String>),
+    pub singularity_scaled: (Chan, Vec<String>),
+    pub tracking_error: (Chan, Vec<String>),
+    pub contact_force: (Chan, Vec<String>),
+    pub contact_markers: Chan,
+    pub contact_points: Chan,
+    pub health: (Chan, Vec<String>),
+    pub log: Chan,
+}
+
+/// A closure-free error builder for writer failures on `target`.
+pub(super) fn mcap_err(target: &str, what: &str) -> impl FnOnce(mcap::McapError) -> RecordError {
+    let target = target.to_owned();
+    let what = what.to_owned();
+    move |source| RecordError::Mcap {
+        target,
+        what,
+        source,
+    }
+}
+
+/// Adds the schemas and channels of a run. Channel metadata documents the series layout for
+/// readers that never saw this crate.
+pub(super) fn register<W: Write + Seek>(
+    w: &mut mcap::Writer<W>,
+    header: &RecordingHeader,
+    target: &str,
+) -> Result<Channels, RecordError> {
+    let s_string = w
+        .add_schema(
+            ROS_STRING_NAME,
+            ENCODING_ROS2MSG,
+            ROS_STRING_TEXT.as_bytes(),
+        )
+        .map_err(mcap_err(target, "schema std_msgs/msg/String"))?;
+    let s_joint = w
+        .add_schema(
+            ROS_JOINT_STATE_NAME,
+            ENCODING_ROS2MSG,
+            ROS_JOINT_STATE_TEXT.as_bytes(),
+        )
+        .map_err(mcap_err(target, "schema sensor_msgs/msg/JointState"))?;
+    let s_tf = add_foxglove_schema::<FrameTransforms, W>(w, TOPIC_TF, target)?;
+    let s_scene = add_foxglove_schema::<SceneUpdate, W>(w, TOPIC_CONTACT_MARKERS, target)?;
+    let s_cloud = add_foxglove_schema::<PointCloud, W>(w, TOPIC_CONTACT_POINTS, target)?;
+    let s_log = add_foxglove_schema::<Log, W>(w, TOPIC_LOG, target)?;
+
+    let m = header.singular_value_count;
+    let singularity_names = singularity_series_names(m);
+    let singularity_scaled_names = singularity_scaled_series_names(m);
+    let mut contact_force_names = header.link_names.clone();
+    contact_force_names.extend(CONTACT_SUMMARY_SERIES.iter().map(|s| (*s).to_owned()));
+    let tracking_names: Vec<String> = TRACKING_SERIES.iter().map(|s| (*s).to_owned()).collect();
+    let health_names: Vec<String> = HEALTH_SERIES.iter().map(|s| (*s).to_owned()).collect();
+
+    let mut add = |topic: &'static str,
+                   schema: u16,
+                   encoding: &str,
+                   series: Option<(&[String], &str)>|
+     -> Result<Chan, RecordError> {
+        let mut meta = BTreeMap::new();
+        meta.insert(
+            "singular.schema_version".to_owned(),
+            SCHEMA_VERSION.to_string(),
+        );
+        if let Some((names, units)) = series {
+            meta.insert("singular.series".to_owned(), json_strings(names));
+            meta.insert("singular.series_field".to_owned(), "position".to_owned());
+            meta.insert("singular.units".to_owned(), units.to_owned());
+        }
+        let id = w
+            .add_channel(schema, topic, encoding, &meta)
+            .map_err(mcap_err(target, topic))?;
+        Ok(Chan { id, seq: 0, topic })
+    };
+    let robot_description = add(TOPIC_ROBOT_DESCRIPTION, s_string, ENCODING_CDR, None)?;
+    let env_description = match header.env_urdf_text {
+        Some(_) => Some(add(
+            TOPIC_ENV_ROBOT_DESCRIPTION,
+            s_string,
+            ENCODING_CDR,
+            None,
+        )?),
+        None => None,
+    };
+    let tf = add(TOPIC_TF, s_tf, "protobuf", None)?;
+    let joint_states = add(TOPIC_JOINT_STATES, s_joint, ENCODING_CDR, None)?;
+    let singularity = add(
+        TOPIC_SINGULARITY,
+        s_joint,
+        ENCODING_CDR,
+        Some((
+            &singularity_names,
+            "sigma_*, manipulability: Jacobian units; condition_number: 1; det_j: \
+             Jacobian units; region: code",
+        )),
+    )?;
+    let singularity_scaled = add(
+        TOPIC_SINGULARITY_SCALED,
+        s_joint,
+        ENCODING_CDR,
+        Some((&singularity_scaled_names, "scaled Jacobian units")),
+    )?;
+    let tracking_error = add(
+        TOPIC_TRACKING_ERROR,
+        s_joint,
+        ENCODING_CDR,
+        Some((&tracking_names, "pos_*: m; rot_*: rad (world frame)")),
+    )?;
+    let contact_force = add(
+        TOPIC_CONTACT_FORCE,
+        s_joint,
+        ENCODING_CDR,
+        Some((&contact_force_names, "per link and total: N; count: 1")),
+    )?;
+    let contact_markers = add(TOPIC_CONTACT_MARKERS, s_scene, "protobuf", None)?;
+    let contact_points = add(TOPIC_CONTACT_POINTS, s_cloud, "protobuf", None)?;
+    let health = add(
+        TOPIC_HEALTH,
+        s_joint,
+        ENCODING_CDR,
+        Some((&health_names, "counts")),
+    )?;
+    let log = add(TOPIC_LOG, s_log, "protobuf", None)?;
+    Ok(Channels {
+        robot_description,
+        env_description,
+        tf,
+        joint_states,
+        singularity: (singularity, singularity_names),
+        singularity_scaled: (singularity_scaled, singularity_scaled_names),
+        tracking_error: (tracking_error, tracking_names),
+        contact_force: (contact_force, contact_force_names),
+        contact_markers,
+        contact_points,
+        health: (health, health_names),
+        log,
+    })
+}
+
+pub(super) fn json_strings(items: &[String]) -> String {
+    serde_json::Value::from(items.to_vec()).to_string()
+}
+
+fn add_foxglove_schema<T: Encode, W: Write + Seek>(
+    w: &mut mcap::Writer<W>,
+    topic: &'static str,
+    target: &str,
+) -> Result<u16, RecordError> {
+    let Some(schema) = T::get_schema() else {
+        return Err(RecordError::Encode {
+            topic,
+            message: "the foxglove crate gave no schema".to_owned(),
+        });
+    };
+    w.add_schema(&schema.name, &schema.encoding, &schema.data)
+        .map_err(|source| RecordError::Mcap {
+            target: target.to_owned(),
+            what: format!("schema {}", schema.name),
+            source,
+        })
+}
+
+/// Writes one message on `ch` at `t_ns` (log time = publish time) and advances its sequence.
+pub(super) fn write_msg<W: Write + Seek>(
+    w: &mut mcap::Writer<W>,
+    target: &str,
+    ch: &mut Chan,
+    t_ns: u64,
+    data: &[u8],
+) -> Result<(), RecordError> {
+    let header = MessageHeader {
+        channel_id: ch.id,
+        sequence: ch.seq,
+        log_time: t_ns,
+        publish_time: t_ns,
+    };
+    w.write_to_known_channel(&header, data)
+        .map_err(|source| RecordError::Mcap {
+            target: target.to_owned(),
+            what: ch.topic.to_owned(),
+            source,
+        })?;
+    ch.seq = ch.seq.wrapping_add(1);
+    Ok(())
+}

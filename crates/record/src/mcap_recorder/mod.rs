@@ -1,0 +1,22 @@
+//! [`McapRecorder`]: the MCAP implementation of [`Recorder`](crate::Recorder).
+//!
+//! One file per concern: the options, the durable-file finaliser, the run header (metadata,
+//! attachments, robot descriptions), channel registration, and one module per topic (or family
+//! of topics sharing one encoder). `recorder.rs` holds the state machine that ties them together.
+
+mod channels;
+mod durable;
+mod options;
+mod pb;
+mod pb_tf;
+mod recorder;
+mod run_header;
+mod topic_contacts;
+mod topic_joint_states;
+mod topic_log;
+mod topic_series;
+mod topic_tf;
+
+pub use durable::partial_path;
+pub use options::{McapOptions, RecordRate};
+pub use recorder::McapRecorder;
