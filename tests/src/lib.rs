@@ -54,9 +54,16 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
             .arg(&venv)
             .status();
     }
-    if python.exists() && !imports_ok(&python, modules) {
-        let req = workspace_root().join("tests/py/requirements.txt");
-        let _ = Command::new(&python)
+    // Reinstall when a module is missing or the pins changed since the last install.
+    let req = workspace_root().join("tests/py/requirements.txt");
+    let pins = std::fs::read_to_string(&req).unwrap_or_default();
+    let stamp = venv.join("requirements.installed");
+    let stale = std::fs::read_to_string(&stamp).ok().as_deref() != Some(pins.as_str());
+    // Once per process at most (pip without network is slow to give up).
+    static TRIED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    let missing = !imports_ok(&python, modules);
+    if python.exists() && (stale || missing) && !TRIED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        let installed = Command::new(&python)
             .args([
                 "-m",
                 "pip",
@@ -66,7 +73,11 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
                 "-r",
             ])
             .arg(&req)
-            .status();
+            .status()
+            .is_ok_and(|s| s.success());
+        if installed {
+            let _ = std::fs::write(&stamp, &pins);
+        }
     }
     if python.exists() && imports_ok(&python, modules) {
         return Some(python);
@@ -77,6 +88,30 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
     );
     if std::env::var("SINGULAR_REQUIRE_PY").as_deref() == Ok("1") {
         panic!("{msg} and SINGULAR_REQUIRE_PY=1");
+    }
+    eprintln!("\n=========\n{msg}\n=========\n");
+    None
+}
+
+/// `node` and the installed `tests/js/node_modules` (Foxglove's decoders, playwright-core), for
+/// the Node checks. `None` (after a loud message) when either is missing; panics instead when
+/// `SINGULAR_REQUIRE_JS=1` (CI, after `npm ci` in `tests/js`).
+pub fn node_with_modules(test: &str) -> Option<(PathBuf, PathBuf)> {
+    let js = workspace_root().join("tests/js");
+    let node_ok = Command::new("node")
+        .arg("--version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if node_ok && js.join("node_modules/@mcap/core").is_dir() {
+        return Some((PathBuf::from("node"), js));
+    }
+    let msg = format!(
+        "SKIPPED: {test}: needs `node` and `npm ci` in {} (node found: {node_ok})",
+        js.display()
+    );
+    if std::env::var("SINGULAR_REQUIRE_JS").as_deref() == Ok("1") {
+        panic!("{msg} and SINGULAR_REQUIRE_JS=1");
     }
     eprintln!("\n=========\n{msg}\n=========\n");
     None

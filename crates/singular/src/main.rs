@@ -5,6 +5,7 @@ mod bench_cmd;
 mod map_cmd;
 mod scenario_cmds;
 mod validate;
+mod view_cmd;
 
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,6 +34,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Quick per-stage benchmark on this machine.
     Bench(bench_cmd::BenchArgs),
+    /// Open a recording in Rerun: sim-time timeline, the shipped blueprint, contact arrows.
+    View(view_cmd::ViewArgs),
 }
 
 /// Set by SIGINT/SIGTERM; runs stop at the next step and finish their recordings.
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::Map(a) => map_cmd::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Bench(a) => bench_cmd::run(a),
+        Command::View(a) => view_cmd::run(a),
     };
     match result {
         Ok(code) => code,

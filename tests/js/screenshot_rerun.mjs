@@ -1,0 +1,102 @@
+// Opens the Rerun web viewer in headless Chromium, waits until the 3D view shows the arm, and
+// saves a screenshot (run by crates/singular/tests/view_browser.rs).
+//
+// usage: node screenshot_rerun.mjs VIEWER_URL OUT.png [TIMEOUT_S]
+//
+// Prints one JSON line: {"arm_pixels", "singular_pixels", "width", "height", "waited_s"}:
+// - arm_pixels: pixels in the 3D view (the left 3/5, below the top bar, above the time panel)
+//   whose hue and saturation are those of the arm's blue and orange URDF materials;
+// - singular_pixels: pixels in the σ_min plot (the top-right cell) of the red singular-region
+//   overlay (230, 40, 40).
+import { chromium } from "playwright-core";
+import { PNG } from "pngjs";
+import { writeFile } from "node:fs/promises";
+import { mkdtempSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+const [url, out, timeoutArg] = process.argv.slice(2);
+const timeoutS = Number(timeoutArg ?? 180);
+const W = 1600;
+const H = 1000;
+
+function hsv(r, g, b) {
+  const max = Math.max(r, g, b);
+  const min = Math.min(r, g, b);
+  const d = max - min;
+  let h = 0;
+  if (d > 0) {
+    if (max === r) h = 60 * (((g - b) / d) % 6);
+    else if (max === g) h = 60 * ((b - r) / d + 2);
+    else h = 60 * ((r - g) / d + 4);
+  }
+  return [(h + 360) % 360, max === 0 ? 0 : d / max, max / 255];
+}
+
+export function count(png) {
+  const { width, height, data } = png;
+  let arm = 0;
+  let singular = 0;
+  const armBox = [0, Math.round(0.05 * height), Math.round(0.58 * width), Math.round(0.7 * height)];
+  const sigmaBox = [Math.round(0.62 * width), Math.round(0.05 * height), Math.round(0.8 * width), Math.round(0.3 * height)];
+  const inside = (x, y, [x0, y0, x1, y1]) => x >= x0 && x < x1 && y >= y0 && y < y1;
+  for (let y = 0; y < height; y++) {
+    for (let x = 0; x < width; x++) {
+      const i = 4 * (y * width + x);
+      const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+      if (inside(x, y, armBox)) {
+        const [h, s, v] = hsv(r, g, b);
+        const blue = h >= 205 && h <= 235 && s > 0.45 && v > 0.2;
+        const orange = h >= 22 && h <= 42 && s > 0.5 && v > 0.35;
+        if (blue || orange) arm += 1;
+      }
+      if (inside(x, y, sigmaBox) && Math.abs(r - 230) < 30 && g < 80 && b < 80) singular += 1;
+    }
+  }
+  return { arm_pixels: arm, singular_pixels: singular, width, height };
+}
+
+// A fresh profile every run (playwright passes it as --user-data-dir).
+const profile = mkdtempSync(join(tmpdir(), "singular-chromium-"));
+const browser = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: W, height: H },
+  args: [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+  ],
+});
+const started = Date.now();
+let result = null;
+let shot = null;
+try {
+  const page = browser.pages()[0] ?? (await browser.newPage());
+  await page.goto(url, { waitUntil: "load", timeout: 60_000 });
+  // The wasm viewer loads, then streams the recording: poll until the arm is drawn.
+  while ((Date.now() - started) / 1000 < timeoutS) {
+    await page.waitForTimeout(5000);
+    shot = await page.screenshot();
+    result = count(PNG.sync.read(shot));
+    if (result.arm_pixels > 2000) {
+      // Let the plots and the time cursor settle, then take the final picture.
+      await page.waitForTimeout(5000);
+      shot = await page.screenshot();
+      result = count(PNG.sync.read(shot));
+      break;
+    }
+  }
+} finally {
+  await browser.close();
+}
+if (shot) await writeFile(out, shot);
+console.log(JSON.stringify({ ...result, waited_s: (Date.now() - started) / 1000 }));
