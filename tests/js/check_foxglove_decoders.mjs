@@ -112,11 +112,14 @@ for (const { msg } of byTopic["/tf"]) {
 }
 const worldFrame = meta.world_frame ?? "world";
 const desired = meta.desired_frame ?? "tool_desired";
-for (const link of urdfLinks) check(children.has(link), `/tf carries URDF link ${link}`);
-for (const f of [...children, ...parents]) {
-  check(urdfLinks.includes(f) || f === worldFrame || f === desired || f === "table" || f.startsWith("env") || f.startsWith("obstacle") || f.startsWith("wall"),
-    `/tf frame ${f} is a URDF link, the world or the desired frame`);
+const envUrdf = byTopic["/env/robot_description"]?.[0]?.msg.data ?? "";
+const envLinks = [...envUrdf.matchAll(/<link\s+name="([^"]+)"/g)].map((m) => m[1]);
+for (const link of urdfLinks) {
+  check(children.has(link) || (link === worldFrame && parents.has(link)), `/tf carries URDF link ${link}`);
 }
+const known = new Set([...urdfLinks, ...envLinks, worldFrame, desired]);
+const frames = [...new Set([...children, ...parents])];
+check(frames.every((f) => known.has(f)), `every /tf frame id is a URDF link (arm or environment), the world or the desired frame: ${frames.join(",")}`);
 
 // sigma_min series: its minimum is the summary's min_sigma (scaled).
 const scaled = byTopic["/singularity/scaled"];

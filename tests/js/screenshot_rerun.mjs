@@ -4,8 +4,9 @@
 // usage: node screenshot_rerun.mjs VIEWER_URL OUT.png [TIMEOUT_S]
 //
 // Prints one JSON line: {"arm_pixels", "singular_pixels", "width", "height", "waited_s"}:
-// - arm_pixels: pixels in the 3D view (the left 3/5, below the top bar, above the time panel)
-//   whose hue and saturation are those of the arm's blue and orange URDF materials;
+// - arm_pixels: pixels in the 3D view (the left 3/5, below the top bar, above the log) with the
+//   warm tint of the arm's orange URDF material as the software rasterizer shades it (a scene
+//   without those links, e.g. a blue box, gives 0);
 // - singular_pixels: pixels in the σ_min plot (the top-right cell) of the red singular-region
 //   overlay (230, 40, 40).
 import { chromium } from "playwright-core";
@@ -38,17 +39,18 @@ export function count(png) {
   let arm = 0;
   let singular = 0;
   const armBox = [0, Math.round(0.05 * height), Math.round(0.58 * width), Math.round(0.7 * height)];
-  const sigmaBox = [Math.round(0.62 * width), Math.round(0.05 * height), Math.round(0.8 * width), Math.round(0.3 * height)];
+  // The upper part of the σ_min plot, above its legend (whose red dot must not count).
+  const sigmaBox = [Math.round(0.62 * width), Math.round(0.06 * height), Math.round(0.8 * width), Math.round(0.25 * height)];
   const inside = (x, y, [x0, y0, x1, y1]) => x >= x0 && x < x1 && y >= y0 && y < y1;
   for (let y = 0; y < height; y++) {
     for (let x = 0; x < width; x++) {
       const i = 4 * (y * width + x);
       const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
       if (inside(x, y, armBox)) {
-        const [h, s, v] = hsv(r, g, b);
-        const blue = h >= 205 && h <= 235 && s > 0.45 && v > 0.2;
-        const orange = h >= 22 && h <= 42 && s > 0.5 && v > 0.35;
-        if (blue || orange) arm += 1;
+        // The arm's orange links, as the software rasterizer shades them: a warm tint
+        // (red clearly above blue), neither white background nor the saturated axis triad.
+        const [, s] = hsv(r, g, b);
+        if (r - b >= 15 && r > 120 && r < 245 && s < 0.45) arm += 1;
       }
       if (inside(x, y, sigmaBox) && Math.abs(r - 230) < 30 && g < 80 && b < 80) singular += 1;
     }
@@ -81,16 +83,23 @@ let result = null;
 let shot = null;
 try {
   const page = browser.pages()[0] ?? (await browser.newPage());
-  await page.goto(url, { waitUntil: "load", timeout: 60_000 });
+  await page.goto(url, { waitUntil: "load", timeout: 120_000 });
+  // Straight through the DevTools protocol: playwright's screenshot waits for web fonts, which
+  // a busy wasm page under software rendering can keep pending for minutes.
+  const cdp = await browser.newCDPSession(page);
+  const capture = async () =>
+    Buffer.from((await cdp.send("Page.captureScreenshot", { format: "png" })).data, "base64");
   // The wasm viewer loads, then streams the recording: poll until the arm is drawn.
   while ((Date.now() - started) / 1000 < timeoutS) {
     await page.waitForTimeout(5000);
-    shot = await page.screenshot();
+    shot = await capture();
     result = count(PNG.sync.read(shot));
-    if (result.arm_pixels > 2000) {
+    // Done when the arm is drawn and the recording has streamed in far enough to show the
+    // singular region (the viewer ingests a few MB slowly under software rendering).
+    if (result.arm_pixels > 2000 && result.singular_pixels > 50) {
       // Let the plots and the time cursor settle, then take the final picture.
-      await page.waitForTimeout(5000);
-      shot = await page.screenshot();
+      await page.waitForTimeout(10000);
+      shot = await capture();
       result = count(PNG.sync.read(shot));
       break;
     }

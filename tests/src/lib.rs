@@ -62,7 +62,10 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
     // Once per process at most (pip without network is slow to give up).
     static TRIED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
     let missing = !imports_ok(&python, modules);
-    if python.exists() && (stale || missing) && !TRIED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+    if python.exists()
+        && (stale || missing)
+        && !TRIED.swap(true, std::sync::atomic::Ordering::SeqCst)
+    {
         let installed = Command::new(&python)
             .args([
                 "-m",

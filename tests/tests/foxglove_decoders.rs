@@ -13,12 +13,17 @@ fn foxglove_decoders_read_a_contact_run_and_agree_with_its_summary() {
     let Some((node, js)) = node_with_modules("foxglove_decoders") else {
         return;
     };
-    // The wall-press scenario, shortened: contact from the start, through the first mode change.
+    // The wall-press scenario, shortened (contact from the start) and recorded every step, so
+    // the summary's per-step figures can be recomputed from the file.
     let path = workspace_root().join("scenarios/contact_press_wall.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("duration = 2.2", "duration = 0.8");
-    assert!(text.contains("duration = 0.8"), "scenario duration not found");
+    let original = std::fs::read_to_string(&path).unwrap();
+    let text = original
+        .replace("duration = 2.2", "duration = 0.8")
+        .replace("rate_hz = 250\n", "");
+    assert!(
+        text.contains("duration = 0.8") && !text.contains("rate_hz"),
+        "scenario duration or recording rate not found"
+    );
     let s = Scenario::from_str(&text, &path).expect("scenario");
     let dir = target_dir().join("foxglove_decoders");
     std::fs::create_dir_all(&dir).unwrap();

@@ -32,9 +32,19 @@ def blueprint():
         line_grid=rrb.LineGrid3D(visible=True, spacing=0.1),
     )
     log = rrb.TextLogView(name="mode log", origin="/log")
-    plot = lambda name, origin: rrb.TimeSeriesView(name=name, origin=origin, plot_legend=rrb.PlotLegend(visible=True))
+    # Legends bottom right: the σ_min dip (the singular region) is in the middle of the run.
+    plot = lambda name, origin: rrb.TimeSeriesView(
+        name=name, origin=origin, plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True)
+    )
+    # σ_min from 0, so the dip into the singular region is always in view (scaled σ ≤ 1).
+    sigma = rrb.TimeSeriesView(
+        name="sigma_min (raw, scaled; red = singular region)",
+        origin="/view/sigma_min",
+        plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True),
+        axis_y=rrb.ScalarAxis(range=(0.0, 1.0)),
+    )
     plots = rrb.Grid(
-        plot("sigma_min (raw, scaled; red = singular region)", "/view/sigma_min"),
+        sigma,
         plot("tracking error", "/view/tracking"),
         plot("q / limits", "/view/joints/position"),
         plot("q-dot / limits", "/view/joints/velocity"),

@@ -9,7 +9,8 @@ with the same application and recording id, holding:
 - /view/contacts: one Arrows3D per sample with contacts, along the contact normal, length ∝ force
   (the `foxglove.SceneUpdate` arrows of /contacts/markers, which Rerun does not render);
 - /view/tool_desired: an axis triad in the desired tool frame;
-- /view/paths/tip and /view/paths/desired: the whole tip and desired-point paths (world frame);
+- /view/paths/tip (magenta) and /view/paths/desired (green): the whole tip and desired-point
+  paths (world frame);
 - /view/sigma_min/{raw,scaled,singular_region}: σ_min, scaled σ_min, and the scaled σ_min again
   only where the controller's status (the `region` series) is a singularity-handling one, i.e.
   not tracking or saturated (a thick red overlay: the singular region);
@@ -116,11 +117,13 @@ def main():
 
     rr.init(app_id, recording_id=rec_id, spawn=False)
     rr.save(out)
-    rr.log("/view", rr.CoordinateFrame(world), static=True)
+    # A coordinate frame is not inherited by child entities: name it on each 3D entity.
+    for entity in ["/view/contacts", "/view/paths/tip", "/view/paths/desired"]:
+        rr.log(entity, rr.CoordinateFrame(world), static=True)
     if desired:
         rr.log("/view/tool_desired", rr.CoordinateFrame(desired), rr.TransformAxes3D(0.15, show_frame=True), static=True)
-    for name in ["raw", "scaled"]:
-        rr.log(f"/view/sigma_min/{name}", rr.SeriesLines(names=f"sigma_min {name}", widths=1.5), static=True)
+    for name, color in [("raw", [30, 120, 220]), ("scaled", [120, 60, 180])]:
+        rr.log(f"/view/sigma_min/{name}", rr.SeriesLines(names=f"sigma_min {name}", colors=color, widths=1.5), static=True)
     rr.log("/view/sigma_min/singular_region", rr.SeriesLines(names="singular region (controller handling it)", colors=[230, 40, 40], widths=6.0), static=True)
     rr.log("/view/tracking/position_mm", rr.SeriesLines(names="position error [mm]"), static=True)
     rr.log("/view/tracking/orientation_deg", rr.SeriesLines(names="orientation error [deg]"), static=True)
@@ -202,7 +205,7 @@ def main():
             for kind in ["position", "velocity", "effort"]:
                 rr.log(f"/view/joints/{kind}/limit_lower", rr.Scalars(-1.0))
                 rr.log(f"/view/joints/{kind}/limit_upper", rr.Scalars(1.0))
-    for name, pts, color in [("tip", tip_path, [40, 160, 255]), ("desired", desired_path, [60, 200, 60])]:
+    for name, pts, color in [("tip", tip_path, [200, 40, 200]), ("desired", desired_path, [40, 170, 40])]:
         if pts:
             step = max(1, len(pts) // MAX_PATH_POINTS)
             rr.log(f"/view/paths/{name}", rr.LineStrips3D([pts[::step] + [pts[-1]]], colors=color, radii=0.003), static=True)

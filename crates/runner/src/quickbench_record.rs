@@ -19,7 +19,11 @@ pub(crate) fn record_sample(model: &RobotModel, budget_s: f64) -> Result<BenchLi
     let n = model.dof();
     let links: Vec<String> = model.links().iter().map(|l| l.name.clone()).collect();
     let mut frames = vec![FrameEdge::new("world", links[0].clone())];
-    frames.extend(links.windows(2).map(|w| FrameEdge::new(w[0].clone(), w[1].clone())));
+    frames.extend(
+        links
+            .windows(2)
+            .map(|w| FrameEdge::new(w[0].clone(), w[1].clone())),
+    );
     let header = RecordingHeader {
         joint_names: model.joint_names().map(str::to_owned).collect(),
         link_names: links,
@@ -29,7 +33,10 @@ pub(crate) fn record_sample(model: &RobotModel, budget_s: f64) -> Result<BenchLi
     };
     let mut rec = McapRecorder::new(Cursor::new(Vec::new()), McapOptions::default())?;
     rec.begin(&header)?;
-    let (mut q, mut tfs) = (vec![0.0; n], vec![Isometry3::identity(); header.frames.len()]);
+    let (mut q, mut tfs) = (
+        vec![0.0; n],
+        vec![Isometry3::identity(); header.frames.len()],
+    );
     let (qd, tau) = (vec![0.3; n], vec![1.5; n]);
     let (mut sv, sv_scaled) = (vec![0.0; 6], vec![0.5; 6]);
     let mut t = 0.0;

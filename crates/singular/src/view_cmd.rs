@@ -15,9 +15,7 @@ use std::process::{Command, ExitCode};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use record::viewers::{
-    RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY, RERUN_SDK_VERSION,
-};
+use record::viewers::{RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY, RERUN_SDK_VERSION};
 
 /// Arguments of `singular view`.
 #[derive(Args, Debug)]
@@ -77,7 +75,8 @@ pub fn run(args: &ViewArgs) -> Result<ExitCode> {
         Some(p) => p.clone(),
         None => python_next_to(&rerun),
     };
-    std::fs::create_dir_all(&dir).with_context(|| format!("{}: create directory", dir.display()))?;
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("{}: create directory", dir.display()))?;
     convert(&rerun, file, &stem, &files.rrd)?;
     write(&files.script, RERUN_EXTRAS_PY.as_bytes())?;
     let mut extras = Command::new(&python);
@@ -132,7 +131,10 @@ fn run_checked(mut c: Command, file: &Path, what: &str) -> Result<()> {
             "{}: {what} failed ({}): {}",
             file.display(),
             o.status,
-            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+            String::from_utf8_lossy(&o.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
         );
     }
     Ok(())

@@ -65,8 +65,7 @@ fn rerun_web_viewer_shows_the_arm_and_the_singular_region() {
     ) else {
         return;
     };
-    let (Some((node, js)), Some(chromium)) = (node_with_modules("view_browser"), chromium())
-    else {
+    let (Some((node, js)), Some(chromium)) = (node_with_modules("view_browser"), chromium()) else {
         return;
     };
     let rerun = python.with_file_name("rerun");
@@ -158,7 +157,10 @@ fn rerun_web_viewer_shows_the_arm_and_the_singular_region() {
     let arm = stats["arm_pixels"].as_u64().unwrap_or(0);
     let singular_px = stats["singular_pixels"].as_u64().unwrap_or(0);
     assert!(arm > 2000, "3D view shows no arm: {stats}");
-    assert!(singular_px > 50, "σ_min plot shows no singular region: {stats}");
+    assert!(
+        singular_px > 50,
+        "σ_min plot shows no singular region: {stats}"
+    );
     if std::env::var("SINGULAR_BLESS_IMAGES").as_deref() == Ok("1") {
         let dst = workspace_root().join("docs/images/rerun_view.png");
         std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
