@@ -39,8 +39,8 @@ export function count(png) {
   let arm = 0;
   let singular = 0;
   const armBox = [0, Math.round(0.05 * height), Math.round(0.58 * width), Math.round(0.7 * height)];
-  // The upper part of the σ_min plot, above its legend (whose red dot must not count).
-  const sigmaBox = [Math.round(0.62 * width), Math.round(0.06 * height), Math.round(0.8 * width), Math.round(0.25 * height)];
+  // The σ_min plot (it has no legend, so no red legend dot can count).
+  const sigmaBox = [Math.round(0.62 * width), Math.round(0.06 * height), Math.round(0.8 * width), Math.round(0.32 * height)];
   const inside = (x, y, [x0, y0, x1, y1]) => x >= x0 && x < x1 && y >= y0 && y < y1;
   for (let y = 0; y < height; y++) {
     for (let x = 0; x < width; x++) {

@@ -36,12 +36,12 @@ def blueprint():
     plot = lambda name, origin: rrb.TimeSeriesView(
         name=name, origin=origin, plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True)
     )
-    # σ_min from 0, so the dip into the singular region is always in view (scaled σ ≤ 1).
+    # No legend on σ_min: the dip into the singular region is where a legend would sit; the
+    # title names the colours instead.
     sigma = rrb.TimeSeriesView(
-        name="sigma_min (raw, scaled; red = singular region)",
+        name="sigma_min: raw (blue), scaled (purple), singular region (red)",
         origin="/view/sigma_min",
-        plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True),
-        axis_y=rrb.ScalarAxis(range=(0.0, 1.0)),
+        plot_legend=rrb.PlotLegend(visible=False),
     )
     plots = rrb.Grid(
         sigma,
