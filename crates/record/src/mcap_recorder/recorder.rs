@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use super::channels::register;
 use super::durable::{file_finalizer, partial_path, Finalizer};
-use super::pb::timestamp;
 use super::run_header::{validate_header, write_descriptions, write_run_description};
 use super::topic_contacts::ContactTopics;
 use super::topic_joint_states::JointStatesTopic;
@@ -480,7 +479,6 @@ fn write_sample<W: Write + Seek>(
     s: &Sample<'_>,
     t_ns: u64,
 ) -> Result<(), RecordError> {
-    let ts = timestamp(t_ns);
     let Run { buf, values, .. } = run;
     run.tf.write(w, target, s, t_ns, buf)?;
     run.joint_states.write(w, target, s, t_ns)?;
@@ -494,7 +492,7 @@ fn write_sample<W: Write + Seek>(
     run.contact_force.write(w, target, t_ns, values)?;
     run.contacts
         .write_markers(w, target, opts, s, ts, t_ns, buf)?;
-    run.contacts.write_points(w, target, s, ts, t_ns, buf)?;
+    run.contacts.write_points(w, target, s, t_ns, buf)?;
     health_values(values, s);
     run.health.write(w, target, t_ns, values)?;
     run.log

@@ -6,12 +6,12 @@ use std::io::{Seek, Write};
 use foxglove::schemas::packed_element_field::NumericType;
 use foxglove::schemas::{
     ArrowPrimitive, Color, PackedElementField, PointCloud, Pose, Quaternion, SceneEntity,
-    SceneUpdate, Timestamp, Vector3 as FgVector3,
+    SceneUpdate, Vector3 as FgVector3,
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::channels::{write_msg, Chan};
-use super::pb::{encode_pb, fg_quat, fg_vec};
+use super::pb::{encode_pb, fg_quat, fg_vec, timestamp};
 use super::McapOptions;
 use crate::schemas::{TOPIC_CONTACT_MARKERS, TOPIC_CONTACT_POINTS};
 use crate::{RecordError, Sample};
@@ -74,10 +74,10 @@ impl ContactTopics {
         target: &str,
         opts: &McapOptions,
         s: &Sample<'_>,
-        ts: Timestamp,
         t_ns: u64,
         buf: &mut Vec<u8>,
     ) -> Result<(), RecordError> {
+        let ts = timestamp(t_ns);
         if let Some(entity) = self.scene_msg.entities.first_mut() {
             entity.timestamp = Some(ts);
             entity.arrows.clear();
@@ -114,10 +114,10 @@ impl ContactTopics {
         w: &mut mcap::Writer<W>,
         target: &str,
         s: &Sample<'_>,
-        ts: Timestamp,
         t_ns: u64,
         buf: &mut Vec<u8>,
     ) -> Result<(), RecordError> {
+        let ts = timestamp(t_ns);
         let mut data = std::mem::take(&mut self.cloud_data);
         data.clear();
         for c in s.contacts {
