@@ -11,6 +11,7 @@ mod expect;
 mod map;
 mod observe;
 mod quickbench;
+mod quickbench_record;
 mod report;
 mod run;
 mod scenario;

@@ -6,6 +6,7 @@ mod map_cmd;
 mod scenario_cmds;
 mod suite_cmd;
 mod validate;
+mod view_cmd;
 
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,6 +37,8 @@ enum Command {
     Bench(bench_cmd::BenchArgs),
     /// Generate and run a randomized singularity benchmark (or one shard of it); `suite merge`.
     Suite(suite_cmd::SuiteArgs),
+    /// Open a recording in Rerun: sim-time timeline, the shipped blueprint, contact arrows.
+    View(view_cmd::ViewArgs),
 }
 
 /// Set by SIGINT/SIGTERM; runs stop at the next step and finish their recordings.
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => validate::run(a),
         Command::Bench(a) => bench_cmd::run(a),
         Command::Suite(a) => suite_cmd::run(a, &INTERRUPTED),
+        Command::View(a) => view_cmd::run(a),
     };
     match result {
         Ok(code) => code,
