@@ -1,105 +1,157 @@
 #!/usr/bin/env python3
-"""Peers side by side, same machine, same sitting: Pinocchio (pip `pin`, Python API) for
-FK + Jacobian, M (CRBA) and RNEA on robots/ntu_arm/ntu_arm.urdf, and MuJoCo (pip `mujoco`) for a
-simulation step of the same arm, next to our criterion medians (run `cargo bench -p kinematics`
-and `cargo bench -p sim` first). Pinocchio's Python binding overhead is measured with a no-op
-call and subtracted; ratios are reported because machines are noisy.
+"""Peers in C++, side by side with our stages, in one invocation.
 
-Usage: target/pyvenv/bin/pip install pin mujoco && target/pyvenv/bin/python bench/peers.py
+Builds bench/peers_cpp.cpp with g++ against the pip packages (Pinocchio's C++ API from `pin`,
+Eigen from `cmeel-eigen`, urdfdom from `cmeel-urdfdom(-headers)`, MuJoCo from `mujoco`), writes
+the NTU arm as MJCF (free, and with a table under it), then alternates `singular bench --json`
+(ours) and the C++ peers for `--rounds` rounds and keeps the smallest median of each stage.
+Everything runs on the same machine in the same sitting; the ratios are the result, the absolute
+figures move with the machine's load.
+
+Usage:
+  target/pyvenv/bin/pip install -r bench/requirements.txt      # once
+  target/pyvenv/bin/python bench/peers.py [--rounds 3] [--seconds 0.3]
+Writes bench/peers.json. Needs g++ and cargo on PATH.
 """
+import argparse
+import hashlib
 import json
 import os
+import site
+import subprocess
 import sys
-import timeit
 
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 URDF = os.path.join(ROOT, "robots", "ntu_arm", "ntu_arm.urdf")
+SRC = os.path.join(ROOT, "bench", "peers_cpp.cpp")
+OUT = os.path.join(ROOT, "target", "peers")
+
+# (our stage in `singular bench --json`, the peer's key, what is compared, target ratio or None)
+PAIRS = [
+    ("fk_jacobian", "fk_jacobian", "FK + tool Jacobian (Pinocchio C++)", 0.4),
+    ("mass_matrix", "mass_matrix", "M, CRBA (Pinocchio C++)", 0.5),
+    ("rnea", "rnea", "RNEA (Pinocchio C++)", 0.5),
+    ("svd_damped_step", "svd_damped_step", "FK + J + SVD-damped step (Pinocchio + JacobiSVD)", None),
+    ("rapier_step_free", "mj_step_free", "physics step, free (MuJoCo mj_step)", None),
+    ("rapier_step_contact", "mj_step_contact", "physics step, resting contact (MuJoCo mj_step)", None),
+]
 
 
-def best_ns(fn, number=20000, repeat=7):
-    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e9
+def site_packages():
+    for p in site.getsitepackages():
+        if os.path.isdir(os.path.join(p, "cmeel.prefix")):
+            return p
+    sys.exit("peers.py: no cmeel.prefix in this interpreter's site-packages (pip install -r bench/requirements.txt)")
 
 
-def ours():
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from summary import collect
+def build_cpp(sp):
+    import mujoco
 
-    res = collect(os.path.join(ROOT, "target", "criterion"))
-    get = lambda k: res.get(k, {}).get("median_ns")
-    return {
-        "fk_jacobian": get("ntu_arm/fk_jacobian"),
-        "mass_matrix": get("ntu_arm/mass_matrix"),
-        "rnea": get("ntu_arm/rnea"),
-        "sim_step": get("rapier_step/step_only_no_contact/4"),  # default 4 substeps
-    }
-
-
-def pinocchio_times():
-    import numpy as np
-    import pinocchio as pin
-
-    model = pin.buildModelFromUrdf(URDF)
-    data = model.createData()
-    fid = model.getFrameId("tool")
-    q = np.array([0.3, 0.4, 0.5, -0.6, 0.7, 0.8])
-    v = np.array([0.5, -0.4, 0.3, 0.2, -0.1, 0.05])
-    a = np.array([0.2, 0.1, -0.3, 0.4, 0.0, -0.2])
-    noop = best_ns(lambda: model.nq)  # attribute access through the binding: the floor of any call
-
-    def fkj():
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacement(model, data, fid)
-        pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-
-    t = {
-        "noop_binding_call": noop,
-        "fk_jacobian": best_ns(fkj, number=5000),
-        "mass_matrix": best_ns(lambda: pin.crba(model, data, q)),
-        "rnea": best_ns(lambda: pin.rnea(model, data, q, v, a)),
-    }
-    # fk_jacobian makes 3 binding calls
-    t["fk_jacobian_minus_overhead"] = t["fk_jacobian"] - 3 * noop
-    t["mass_matrix_minus_overhead"] = t["mass_matrix"] - noop
-    t["rnea_minus_overhead"] = t["rnea"] - noop
-    return t, pin.__version__
+    prefix = os.path.join(sp, "cmeel.prefix")
+    mj = os.path.dirname(mujoco.__file__)
+    mjlib = [f for f in os.listdir(mj) if f.startswith("libmujoco.so")][0]
+    inc = lambda *p: "-I" + os.path.join(prefix, "include", *p)
+    cmd = [
+        "g++", "-std=c++17", "-O3", "-DNDEBUG",
+        # what pinocchio's exported CMake targets define
+        "-DPINOCCHIO_WITH_URDFDOM",
+        "-DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3",
+        "-DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0",
+        "-DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0",
+        "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+        "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+        inc(), inc("eigen3"), inc("urdfdom"), inc("urdfdom_headers"), "-I" + os.path.join(mj, "include"),
+        SRC, "-o", os.path.join(OUT, "peers_cpp"),
+        "-L" + os.path.join(prefix, "lib"),
+        "-lpinocchio_parsers", "-lpinocchio_default", "-lurdfdom_model", "-lconsole_bridge", "-ltinyxml2",
+        os.path.join(mj, mjlib),
+        "-Wl,-rpath," + os.path.join(prefix, "lib"), "-Wl,-rpath," + mj,
+    ]
+    with open(SRC, "rb") as f:
+        stamp = hashlib.sha256(f.read() + " ".join(cmd).encode()).hexdigest()
+    stamp_file = os.path.join(OUT, "peers_cpp.stamp")
+    exe = os.path.join(OUT, "peers_cpp")
+    if os.path.exists(exe) and os.path.exists(stamp_file) and open(stamp_file).read() == stamp:
+        return exe
+    print("building the C++ peers (g++, ~1-3 min) ...", file=sys.stderr)
+    subprocess.run(cmd, check=True)
+    with open(stamp_file, "w") as f:
+        f.write(stamp)
+    return exe
 
 
-def mujoco_times():
+def write_mjcf():
+    """The NTU arm from the same URDF, as MuJoCo compiles it; plus the table of
+    `rapier_step_contact` (a 2 x 2 x 0.1 m box centred 0.35 m under the root)."""
     import mujoco
 
     m = mujoco.MjModel.from_xml_path(URDF)
-    d = mujoco.MjData(m)
-    m.opt.timestep = 0.001
-    d.qpos[:] = [0.3, 0.4, 0.5, -0.6, 0.7, 0.8]
-    n = 20000
-    # nstep runs the loop in C: no per-step Python overhead
-    best = min(timeit.repeat(lambda: mujoco.mj_step(m, d, nstep=n), number=1, repeat=5)) / n * 1e9
-    return {"step": best, "ncon_last": int(d.ncon)}, mujoco.__version__
+    free = os.path.join(OUT, "ntu_free.xml")
+    mujoco.mj_saveLastXML(free, m)
+    text = open(free).read()
+    table = '<worldbody>\n    <geom name="table" type="box" size="1 1 0.05" pos="0 0 -0.35"/>'
+    with_table = os.path.join(OUT, "ntu_table.xml")
+    with open(with_table, "w") as f:
+        f.write(text.replace("<worldbody>", table, 1))
+    return free, with_table, mujoco.__version__
+
+
+def ours(seconds):
+    exe = os.path.join(ROOT, "target", "release", "singular")
+    out = subprocess.run(
+        [exe, "bench", "--json", "--seconds", str(seconds), "--robot", URDF],
+        check=True, capture_output=True, text=True, cwd=ROOT,
+    ).stdout
+    return {l["stage"]: l["median_ns"] for l in json.loads(out)["stages"]}
+
+
+def peers(exe, free, table, seconds):
+    out = subprocess.run([exe, URDF, free, table, str(seconds)], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def keep_min(acc, new):
+    for k, v in new.items():
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            acc[k] = min(acc.get(k, float("inf")), v)
+        else:
+            acc.setdefault(k, v)
 
 
 def main():
-    out = {"ours_ns": ours()}
-    try:
-        out["pinocchio_ns"], out["pinocchio_version"] = pinocchio_times()
-    except Exception as e:  # noqa: BLE001
-        out["pinocchio_error"] = str(e)
-    try:
-        out["mujoco_ns"], out["mujoco_version"] = mujoco_times()
-    except Exception as e:  # noqa: BLE001
-        out["mujoco_error"] = str(e)
-    ours_ = out["ours_ns"]
-    pin_ = out.get("pinocchio_ns", {})
-    print(f"{'stage':16s} {'ours [ns]':>12s} {'pinocchio-py [ns]':>18s} {'pin - binding':>14s} {'ratio ours/pin':>15s}")
-    for k in ["fk_jacobian", "mass_matrix", "rnea"]:
-        o, p, pm = ours_.get(k), pin_.get(k), pin_.get(k + "_minus_overhead")
-        ratio = f"{o / pm:.2f}" if o and pm else "-"
-        print(f"{k:16s} {o or float('nan'):12.1f} {p or float('nan'):18.1f} {pm or float('nan'):14.1f} {ratio:>15s}")
-    if "mujoco_ns" in out:
-        s = ours_.get("sim_step")
-        r = f"{s / out['mujoco_ns']['step']:.2f}" if s else "-"
-        print(f"{'sim step':16s} {s or float('nan'):12.1f} {'mujoco: %.1f' % out['mujoco_ns']['step']:>18s} {'':>14s} {r:>15s}")
-    with open(os.path.join(ROOT, "bench", "peers.json"), "w") as f:
-        json.dump(out, f, indent=1)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=0.3, help="per stage and round")
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench", "peers.json"))
+    a = ap.parse_args()
+    os.makedirs(OUT, exist_ok=True)
+    sp = site_packages()
+    exe = build_cpp(sp)
+    free, table, mj_version = write_mjcf()
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "singular"], check=True, cwd=ROOT)
+    o, p = {}, {}
+    for r in range(a.rounds):
+        print(f"round {r + 1}/{a.rounds} ...", file=sys.stderr)
+        keep_min(o, ours(a.seconds))
+        keep_min(p, peers(exe, free, table, a.seconds))
+    load = os.getloadavg()
+    rows = []
+    print(f"\n{'stage':52s} {'ours [ns]':>10s} {'peer [ns]':>10s} {'ours/peer':>10s} {'target':>7s}")
+    for ok, pk, what, target in PAIRS:
+        ov, pv = o.get(ok), p.get(pk)
+        ratio = ov / pv if ov and pv else None
+        verdict = "" if target is None or ratio is None else ("met" if ratio <= target else "MISSED")
+        rows.append({"stage": ok, "peer": pk, "what": what, "ours_ns": ov, "peer_ns": pv,
+                     "ratio": ratio, "target": target, "verdict": verdict or None})
+        fmt = lambda x: f"{x:10.1f}" if x else f"{'-':>10s}"
+        rs = f"{ratio:10.2f}" if ratio else f"{'-':>10s}"
+        ts = f"≤{target}" if target else ""
+        print(f"{what:52s} {fmt(ov)} {fmt(pv)} {rs} {ts:>7s} {verdict}")
+    print(f"\nPinocchio {p.get('pinocchio_version')}, Eigen {p.get('eigen_version')}, MuJoCo {mj_version}; "
+          f"smallest median of {a.rounds} rounds; load average {load[0]:.1f}")
+    with open(a.out, "w") as f:
+        json.dump({"rows": rows, "ours_ns": o, "peers_ns": p, "rounds": a.rounds,
+                   "seconds_per_stage": a.seconds, "loadavg": load}, f, indent=1)
     return 0
 
 

@@ -11,6 +11,7 @@ mod expect;
 mod ik;
 mod map;
 mod quickbench;
+mod quickbench_engine;
 mod report;
 mod run;
 mod scenario;

@@ -28,7 +28,7 @@ pub struct BenchLine {
     pub iterations: u64,
 }
 
-fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine {
+pub(crate) fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine {
     // calibrate a batch of ~2 ms
     let mut batch = 1u64;
     loop {
@@ -155,5 +155,6 @@ pub fn quick_bench(
     out.push(time("rapier_step (free)", budget_s, || {
         let _ = sim::Environment::step(&mut rapier);
     }));
+    crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;
     Ok(out)
 }

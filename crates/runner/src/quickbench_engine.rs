@@ -1,0 +1,144 @@
+//! The engine and closed-loop stages of `singular bench`: `svd_damped_step`, `rapier_step_free`,
+//! `rapier_step_contact` and `closed_loop_tick`. `bench/peers.py` reads these names and sets
+//! them next to the same protocols run by Pinocchio (C++) and MuJoCo (`mj_step`).
+
+use std::hint::black_box;
+
+use controllers::{CommandKind, ControllerSpec, StepContext};
+use kinematics::{forward_kinematics, tip_jacobian, update_kinematics, KinematicsData};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+use robot_model::{RobotModel, UrdfSource};
+use sim::{Environment, Obstacle, RapierEnv, RapierOptions};
+use singularity::{analyze, svd_into, AnalysisParams, SingularityData, Svd};
+
+use crate::quickbench::{time, BenchLine};
+use crate::RunnerError;
+
+/// Where the arm is released (free) or falls onto the table from (contact).
+const Q_RELEASE: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+
+fn invalid(field: &str, message: impl ToString) -> RunnerError {
+    RunnerError::Invalid {
+        field: field.into(),
+        message: message.to_string(),
+    }
+}
+
+/// Appends the engine stages to `out` (6-DOF arms; other arms get the DOF-independent ones).
+pub(crate) fn engine_stages(
+    urdf: &UrdfSource,
+    model: &RobotModel,
+    budget_s: f64,
+    out: &mut Vec<BenchLine>,
+) -> Result<(), RunnerError> {
+    let n = model.dof();
+    let q_release = DVector::from_iterator(n, (0..n).map(|i| Q_RELEASE[i % 6]));
+    let zero = DVector::zeros(n);
+
+    // FK + tip J + one SVD + q̇ = V diag(σ / (σ² + λ²)) Uᵀ e: the damped least-squares step
+    // written out, as the C++ peer writes it with Eigen's JacobiSVD
+    let mut kin = KinematicsData::new(model);
+    let mut j = DMatrix::zeros(6, n);
+    let mut svd = Svd::new(6, n);
+    let e = Vector6::new(0.01, -0.02, 0.015, 0.1, -0.05, 0.02);
+    let mut w = DVector::zeros(6.min(n));
+    let mut qd = DVector::zeros(n);
+    let lambda2 = 0.05 * 0.05;
+    let mut qq = q_release.clone();
+    let mut eps = 0.0;
+    out.push(time("svd_damped_step", budget_s, || {
+        eps = if eps > 1e-6 { 0.0 } else { eps + 1e-9 };
+        qq[0] = q_release[0] + eps;
+        forward_kinematics(model, &mut kin, black_box(&qq));
+        tip_jacobian(model, &mut kin);
+        j.copy_from(&kin.jacobian);
+        svd_into(&j, &mut svd);
+        for (i, wi) in w.iter_mut().enumerate() {
+            let s = svd.sigma[i];
+            *wi = svd.u.column(i).dot(&e) * s / (s * s + lambda2);
+        }
+        qd.gemv(1.0, &svd.v.columns(0, w.len()), &w, 0.0);
+        black_box(&qd);
+    }));
+
+    // the arm released at q_release with zero torque, restarted every 200 steps (as MuJoCo's
+    // mj_step_free in bench/peers_cpp.cpp)
+    let options = RapierOptions::default();
+    let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
+    env.set_state(&q_release, &zero)?;
+    env.apply_torques(zero.as_slice())?;
+    let mut k = 0u64;
+    out.push(time("rapier_step_free", budget_s, || {
+        k += 1;
+        if k % 200 == 0 {
+            let _ = env.set_state(&q_release, &zero);
+        }
+        let _ = black_box(env.step());
+    }));
+
+    // resting contact: the released arm falls onto a 2 × 2 × 0.1 m table centred 0.35 m under
+    // the root and rests there (as mj_step_contact)
+    let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
+    env.add_obstacle(&Obstacle::cuboid(
+        Vector3::new(1.0, 1.0, 0.05),
+        Isometry3::translation(0.0, 0.0, -0.35),
+    ))?;
+    env.set_state(&q_release, &zero)?;
+    env.apply_torques(zero.as_slice())?;
+    for _ in 0..1500 {
+        env.step()?;
+    }
+    if env.contacts().is_empty() {
+        return Err(invalid("bench contact", "the arm did not come to rest on the table"));
+    }
+    out.push(time("rapier_step_contact", budget_s, || {
+        let _ = black_box(env.step());
+    }));
+
+    // one closed-loop tick as `run_one` composes it, recording off: read_state →
+    // update_kinematics → analyze → osc_type2 → apply → rapier step, holding
+    // q = (0, 60°, 0, −90°, 0, 0) in the air
+    let spec: ControllerSpec =
+        toml::from_str("kind = \"osc_type2\"").map_err(|e| invalid("bench controller", e))?;
+    let mut ctrl = spec.build(model).map_err(|e| invalid("bench controller", e))?;
+    let deg = std::f64::consts::PI / 180.0;
+    let q_hold = DVector::from_iterator(
+        n,
+        (0..n).map(|i| [0.0, 60.0, 0.0, -90.0, 0.0, 0.0][i % 6] * deg),
+    );
+    let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
+    env.set_state(&q_hold, &zero)?;
+    let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
+    update_kinematics(model, &mut kin, &q_hold, &zero);
+    let goal_spec: controllers::GoalSpec =
+        toml::from_str("kind = \"hold\"").map_err(|e| invalid("bench goal", e))?;
+    let goal = goal_spec
+        .build(model, &kin.world_from_tip)
+        .map_err(|e| invalid("bench goal", e))?;
+    let params = AnalysisParams::for_model(model);
+    let mut sdata = SingularityData::new(model, ctrl.task());
+    let mut t = 0.0;
+    out.push(time("closed_loop_tick", budget_s, || {
+        env.read_state(&mut q, &mut qd);
+        update_kinematics(model, &mut kin, &q, &qd);
+        analyze(model, &kin, &params, &mut sdata);
+        let ctx = StepContext {
+            model,
+            kin: &kin,
+            analysis: &sdata,
+            analysis_params: &params,
+            goal: &goal,
+            t,
+            dt: 1e-3,
+        };
+        let sol = ctrl.step(&ctx);
+        let command = match sol.kind {
+            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
+            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
+        };
+        let _ = env.apply(command);
+        let _ = black_box(env.step());
+        t += 1e-3;
+    }));
+    Ok(())
+}

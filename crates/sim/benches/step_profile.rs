@@ -1,0 +1,163 @@
+//! Where one rapier step of the NTU arm goes, outside rapier's pipeline (our torque pairs,
+//! `PhysicsPipeline::step`, state read-back, contact collection) and the pair and constraint
+//! counts rapier works through, in two states: a gravity-compensated hover (free) and the arm
+//! resting on a table (contact). The stages inside `PhysicsPipeline::step` are split by
+//! sampling it with `perf` (bench/README.md, "Profile of the rapier step").
+//!
+//! `cargo bench -p sim --bench step_profile [-- seconds]`; `SINGULAR_PROFILE_STATE=free|contact`
+//! runs one state only (for `perf record`).
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use nalgebra::{DVector, Isometry3, Vector3};
+use robot_model::{ModelOptions, RobotModel, UrdfSource};
+use sim::{Contact, Environment, Obstacle, RapierEnv, RapierOptions};
+
+const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+
+fn ntu() -> (UrdfSource, RobotModel) {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
+    let src = UrdfSource::from_file(p).expect("ntu arm");
+    let model = src.compile(&ModelOptions::default()).expect("model");
+    (src, model)
+}
+
+/// The arm at `Q0`: held there by g(q0) (free), or fallen onto a table (contact).
+fn env(src: &UrdfSource, model: &RobotModel, contact: bool, options: &RapierOptions) -> RapierEnv {
+    let mut env = RapierEnv::new(&src.robot, model, options).expect("env");
+    let q0 = DVector::from_row_slice(&Q0);
+    env.set_state(&q0, &DVector::zeros(6)).expect("state");
+    if contact {
+        env.add_obstacle(&Obstacle::cuboid(
+            Vector3::new(1.0, 1.0, 0.05),
+            Isometry3::translation(0.0, 0.0, -0.35),
+        ))
+        .expect("table");
+        env.apply_torques(&[0.0; 6]).expect("torques");
+        for _ in 0..1500 {
+            env.step().expect("settle");
+        }
+        assert!(!env.contacts().is_empty(), "the arm rests on the table");
+    } else {
+        let mut kin = KinematicsData::new(model);
+        let mut dy = DynamicsData::new(model);
+        forward_kinematics(model, &mut kin, &q0);
+        coriolis_and_gravity(model, &kin, &mut dy, &DVector::zeros(6));
+        env.apply_torques(dy.gravity.as_slice()).expect("torques");
+    }
+    env
+}
+
+#[derive(Default)]
+struct Parts {
+    refresh: Duration,
+    pipeline: Duration,
+    read_back: Duration,
+    contacts: Duration,
+    whole: Duration,
+    steps: u32,
+}
+
+fn us(d: Duration, n: u32) -> f64 {
+    d.as_secs_f64() * 1e6 / f64::from(n.max(1))
+}
+
+/// The parts of `RapierEnv::step`, taken apart with the public API in the same order.
+fn profile(env: &mut RapierEnv, seconds: f64, restart: Option<&DVector<f64>>) -> Parts {
+    let mut p = Parts::default();
+    let (mut q, mut qd) = (DVector::zeros(6), DVector::zeros(6));
+    let mut contacts: Vec<Contact> = Vec::with_capacity(64);
+    let zero = DVector::zeros(6);
+    let end = Instant::now() + Duration::from_secs_f64(seconds);
+    while Instant::now() < end {
+        for _ in 0..200 {
+            let t0 = Instant::now();
+            let arm = env.arm().clone();
+            let w = env.world_mut();
+            let t1 = Instant::now();
+            arm.refresh(&mut w.bodies, &w.multibody_joints)
+                .expect("refresh");
+            let t2 = Instant::now();
+            w.step();
+            let t3 = Instant::now();
+            arm.read_state(&w.multibody_joints, &mut q, &mut qd)
+                .expect("read");
+            black_box(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
+            let t4 = Instant::now();
+            let dt = w.integration_parameters.dt;
+            arm.contacts(&w.narrow_phase, &w.colliders, dt, &mut contacts);
+            let t5 = Instant::now();
+            p.refresh += t2 - t1;
+            p.pipeline += t3 - t2;
+            p.read_back += t4 - t3;
+            p.contacts += t5 - t4;
+            let _ = t0;
+            p.steps += 1;
+        }
+        if let Some(q0) = restart {
+            env.set_state(q0, &zero).expect("restart");
+        }
+    }
+    // the whole `Environment::step`, same state
+    let t = Instant::now();
+    for _ in 0..p.steps.min(20_000) {
+        black_box(env.step().expect("step"));
+    }
+    p.whole = t.elapsed() * p.steps / p.steps.min(20_000);
+    p
+}
+
+/// (contact pairs in the narrow phase, pairs between two arm links, pairs with contacts).
+fn pairs(env: &RapierEnv) -> (usize, usize, usize) {
+    let w = env.world();
+    let arm = env.arm();
+    let (mut all, mut arm_arm, mut touching) = (0, 0, 0);
+    for pair in w.narrow_phase.contact_pairs() {
+        all += 1;
+        if arm.collider_link(pair.collider1).is_some() && arm.collider_link(pair.collider2).is_some()
+        {
+            arm_arm += 1;
+        }
+        if pair.has_any_active_contact() {
+            touching += 1;
+        }
+    }
+    (all, arm_arm, touching)
+}
+
+fn main() {
+    let seconds: f64 = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(2.0);
+    let only = std::env::var("SINGULAR_PROFILE_STATE").ok();
+    let (src, model) = ntu();
+    let options = RapierOptions::default();
+    println!(
+        "{:8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}  pairs (all / arm-arm / touching)",
+        "state", "pairs µs", "step µs", "read µs", "contacts", "sum µs", "env.step"
+    );
+    for (name, contact) in [("free", false), ("contact", true)] {
+        if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
+        let mut e = env(&src, &model, contact, &options);
+        let q0 = DVector::from_row_slice(&Q0);
+        let p = profile(&mut e, seconds, (!contact).then_some(&q0));
+        let (all, arm_arm, touching) = pairs(&e);
+        let n = p.steps;
+        let sum = us(p.refresh + p.pipeline + p.read_back + p.contacts, n);
+        println!(
+            "{name:8} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2}  {all} / {arm_arm} / {touching}",
+            us(p.refresh, n),
+            us(p.pipeline, n),
+            us(p.read_back, n),
+            us(p.contacts, n),
+            sum,
+            us(p.whole, n),
+        );
+    }
+}
