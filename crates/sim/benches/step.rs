@@ -2,23 +2,16 @@
 //! without a resting contact (gravity-compensated hover), at several substep counts, and the
 //! ideal RK4 engine.
 
+mod common;
+
 use std::hint::black_box;
-use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
-use nalgebra::{DVector, Isometry3, Vector3};
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
-use sim::{Environment, IdealEnv, IdealOptions, Obstacle, RapierEnv, RapierOptions};
-
-fn ntu() -> (UrdfSource, RobotModel) {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
-    let src = UrdfSource::from_file(p).expect("ntu arm");
-    let model = src.compile(&ModelOptions::default()).expect("model");
-    (src, model)
-}
-
-const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+use common::{ntu, rest_on_table, Q0};
+use nalgebra::DVector;
+use robot_model::RobotModel;
+use sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
 
 /// A gravity-compensated arm holding `Q0` (every tick: g(q) from the model, applied as torques).
 fn hover_step(
@@ -50,16 +43,7 @@ fn rapier(c: &mut Criterion) {
             env.set_state(&q0, &DVector::zeros(6)).expect("state");
             if contact {
                 // a table just under the arm: it falls onto it and rests (no compensation)
-                env.add_obstacle(&Obstacle::cuboid(
-                    Vector3::new(1.0, 1.0, 0.05),
-                    Isometry3::translation(0.0, 0.0, -0.35),
-                ))
-                .expect("table");
-                env.apply_torques(&[0.0; 6]).expect("torques");
-                for _ in 0..1500 {
-                    env.step().expect("settle");
-                }
-                assert!(!env.contacts().is_empty(), "the arm rests on the table");
+                rest_on_table(&mut env);
             }
             let mut kin = KinematicsData::new(&model);
             let mut dy = DynamicsData::new(&model);

@@ -7,23 +7,17 @@
 //! `cargo bench -p sim --bench step_profile [-- seconds]`; `SINGULAR_PROFILE_STATE=free|contact`
 //! runs one state only (for `perf record`).
 
+mod common;
+
 use std::hint::black_box;
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
-use nalgebra::{DVector, Isometry3, Vector3};
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
-use sim::{Contact, Environment, Obstacle, RapierEnv, RapierOptions};
-
-const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
-
-fn ntu() -> (UrdfSource, RobotModel) {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
-    let src = UrdfSource::from_file(p).expect("ntu arm");
-    let model = src.compile(&ModelOptions::default()).expect("model");
-    (src, model)
-}
+use common::{ntu, rest_on_table, Q0};
+use nalgebra::DVector;
+use robot_model::{RobotModel, UrdfSource};
+use sim::rapier::geometry::InteractionGroups;
+use sim::{Contact, Environment, RapierEnv, RapierOptions};
 
 /// The arm at `Q0`: held there by g(q0) (free), or fallen onto a table (contact).
 fn env(src: &UrdfSource, model: &RobotModel, contact: bool, options: &RapierOptions) -> RapierEnv {
@@ -31,16 +25,7 @@ fn env(src: &UrdfSource, model: &RobotModel, contact: bool, options: &RapierOpti
     let q0 = DVector::from_row_slice(&Q0);
     env.set_state(&q0, &DVector::zeros(6)).expect("state");
     if contact {
-        env.add_obstacle(&Obstacle::cuboid(
-            Vector3::new(1.0, 1.0, 0.05),
-            Isometry3::translation(0.0, 0.0, -0.35),
-        ))
-        .expect("table");
-        env.apply_torques(&[0.0; 6]).expect("torques");
-        for _ in 0..1500 {
-            env.step().expect("settle");
-        }
-        assert!(!env.contacts().is_empty(), "the arm rests on the table");
+        rest_on_table(&mut env);
     } else {
         let mut kin = KinematicsData::new(model);
         let mut dy = DynamicsData::new(model);
@@ -128,36 +113,66 @@ fn pairs(env: &RapierEnv) -> (usize, usize, usize) {
     (all, arm_arm, touching)
 }
 
+/// The configurations compared: rapier's defaults for what we cut (CCD on, arm-arm pairs), what
+/// ships, and what ships without joint limits (the most that skipping idle limit rows can save).
+const CONFIGS: [&str; 3] = ["before", "shipped", "no_limits"];
+
+fn configured(src: &UrdfSource, model: &RobotModel, contact: bool, config: &str) -> RapierEnv {
+    let mut options = RapierOptions::default();
+    options.arm.joint_limits = config != "no_limits";
+    let mut e = env(src, model, contact, &options);
+    if config == "before" {
+        let arm = e.arm().clone();
+        let w = e.world_mut();
+        w.integration_parameters.max_ccd_substeps = 1;
+        for (h, _) in arm.colliders() {
+            if let Some(co) = w.colliders.get_mut(*h) {
+                co.set_collision_groups(InteractionGroups::all());
+            }
+        }
+        // let the broad phase find the pairs again
+        for _ in 0..10 {
+            e.step().expect("step");
+        }
+    }
+    e
+}
+
 fn main() {
     let seconds: f64 = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(2.0);
     let only = std::env::var("SINGULAR_PROFILE_STATE").ok();
+    let only_config = std::env::var("SINGULAR_PROFILE_CONFIG").ok();
     let (src, model) = ntu();
-    let options = RapierOptions::default();
     println!(
-        "{:8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}  pairs (all / arm-arm / touching)",
-        "state", "pairs µs", "step µs", "read µs", "contacts", "sum µs", "env.step"
+        "{:8} {:10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}  pairs (all / arm-arm / touching)",
+        "state", "config", "pairs µs", "step µs", "read µs", "contacts", "sum µs", "env.step"
     );
     for (name, contact) in [("free", false), ("contact", true)] {
         if only.as_deref().is_some_and(|o| o != name) {
             continue;
         }
-        let mut e = env(&src, &model, contact, &options);
-        let q0 = DVector::from_row_slice(&Q0);
-        let p = profile(&mut e, seconds, (!contact).then_some(&q0));
-        let (all, arm_arm, touching) = pairs(&e);
-        let n = p.steps;
-        let sum = us(p.refresh + p.pipeline + p.read_back + p.contacts, n);
-        println!(
-            "{name:8} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2}  {all} / {arm_arm} / {touching}",
-            us(p.refresh, n),
-            us(p.pipeline, n),
-            us(p.read_back, n),
-            us(p.contacts, n),
-            sum,
-            us(p.whole, n),
-        );
+        for config in CONFIGS {
+            if only_config.as_deref().is_some_and(|o| o != config) {
+                continue;
+            }
+            let mut e = configured(&src, &model, contact, config);
+            let q0 = DVector::from_row_slice(&Q0);
+            let p = profile(&mut e, seconds, (!contact).then_some(&q0));
+            let (all, arm_arm, touching) = pairs(&e);
+            let n = p.steps;
+            let sum = us(p.refresh + p.pipeline + p.read_back + p.contacts, n);
+            println!(
+                "{name:8} {config:10} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2}  {all} / {arm_arm} / {touching}",
+                us(p.refresh, n),
+                us(p.pipeline, n),
+                us(p.read_back, n),
+                us(p.contacts, n),
+                sum,
+                us(p.whole, n),
+            );
+        }
     }
 }

@@ -33,6 +33,7 @@ mod environment;
 mod error;
 mod ftz;
 mod ideal;
+mod pair_filter;
 mod plugin;
 mod rapier_env;
 mod shapes;
@@ -42,6 +43,7 @@ pub use environment::{Actuation, Command, Contact, ContactBody, Environment, Ste
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
+pub use pair_filter::{filter_arm_self_pairs, ARM_GROUP};
 pub use plugin::{ArmController, CommandKind, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
 pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};

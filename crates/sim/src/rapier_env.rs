@@ -11,6 +11,7 @@ use robot_model::{urdf_rs, RobotModel};
 use crate::contacts::collect_contacts;
 use crate::convert::{pose_from_na, pose_to_na, vector_from_na, vector_to_na};
 use crate::environment::{check_state, fit};
+use crate::pair_filter::filter_arm_self_pairs;
 use crate::shapes::check_friction;
 use crate::{
     Actuation, ArmHandles, ArmOptions, Contact, ContactBody, DynamicObject, Environment,
@@ -49,6 +50,12 @@ pub struct RapierOptions {
     /// Set FTZ/DAZ on the calling thread during each step (restored afterwards). Default `true`:
     /// a gravity-compensated, hovering arm otherwise runs ~2.4× slower on subnormal floats.
     pub flush_denormals: bool,
+    /// Continuous collision detection (rapier's `max_ccd_substeps` 1 when on, 0 when off).
+    /// Default `false`: the arm moves at most a few mm per 1 ms step (velocity limits ≤ 3 rad/s
+    /// on links < 1 m), far below its link radii, so nothing can tunnel; with CCD on rapier
+    /// still walks every body after each solve to decide that. Turn it on for fast, thin loose
+    /// objects.
+    pub ccd: bool,
 }
 
 impl Default for RapierOptions {
@@ -59,6 +66,7 @@ impl Default for RapierOptions {
             pgs_iterations: 1,
             arm: ArmOptions::default(),
             flush_denormals: true,
+            ccd: false,
         }
     }
 }
@@ -66,7 +74,9 @@ impl Default for RapierOptions {
 /// The arm as an f64 rapier multibody in a world of its own (Z up, gravity from the model).
 ///
 /// Engine settings: gravity = the model's (−z), `contact_recycling` and `contact_clustering`
-/// off (exact contact geometry and impulses on the reported points), sleeping off, fixed root,
+/// off (exact contact geometry and impulses on the reported points), CCD off unless
+/// [`RapierOptions::ccd`], no pairs between two arm links ([`filter_arm_self_pairs`]), sleeping
+/// off, fixed root,
 /// zero armature, joint damping only from URDF `<dynamics>`. See [`ArmHandles::insert`] for how
 /// the arm is built and the crate README for the reasons.
 pub struct RapierEnv {
@@ -120,6 +130,7 @@ impl RapierEnv {
         p.num_internal_pgs_iterations = options.pgs_iterations;
         p.contact_recycling = false;
         p.contact_clustering = false;
+        p.max_ccd_substeps = usize::from(options.ccd);
         let arm = ArmHandles::insert(
             robot,
             model,
@@ -128,6 +139,7 @@ impl RapierEnv {
             &mut world.multibody_joints,
             &options.arm,
         )?;
+        filter_arm_self_pairs(&arm, &mut world.colliders);
         let n = model.dof();
         let mut env = RapierEnv {
             world,

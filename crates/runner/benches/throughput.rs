@@ -1,0 +1,139 @@
+//! Throughput of experiments: every (shipped scenario, controller) run through `run_one`, on a
+//! rayon pool of 1 and of 2 threads, recording off and on (MCAP into a temporary directory).
+//! Prints runs/s, simulated seconds per wall second, and the set-up time per run (a run of the
+//! same scenario cut to one step: parsing, model, rapier world, controller, buffers) against
+//! the cost of a 2 s scenario.
+//!
+//! `cargo bench -p runner --bench throughput [-- repeats]` (default 1 pass over the jobs).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use runner::{run_one, RunOptions, Scenario};
+
+struct Job {
+    scenario: Scenario,
+    label: String,
+}
+
+fn jobs(dir: &Path) -> Vec<Job> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("scenarios/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        let s = Scenario::from_file(&f).expect("scenario");
+        for label in s.labels() {
+            out.push(Job {
+                scenario: s.clone(),
+                label,
+            });
+        }
+    }
+    out
+}
+
+/// Runs every job on a pool of `threads`; returns (wall s, simulated s, steps).
+fn pass(jobs: &[Job], threads: usize, record: Option<&Path>) -> (f64, f64, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let t = Instant::now();
+    let done: Vec<(f64, u64)> = pool.install(|| {
+        jobs.par_iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let opts = RunOptions {
+                    out: record.map(|d| d.join(format!("run_{i}.mcap"))),
+                    keep_trace: false,
+                    ..Default::default()
+                };
+                let out = run_one(&j.scenario, &j.label, &opts).expect("run");
+                (j.scenario.sim.duration, out.summary.steps)
+            })
+            .collect()
+    });
+    let wall = t.elapsed().as_secs_f64();
+    let sim: f64 = done.iter().map(|d| d.0).sum();
+    let steps = done.iter().map(|d| d.1).sum();
+    (wall, sim, steps)
+}
+
+fn main() {
+    let repeats: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(1);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let jobs = jobs(&root.join("scenarios"));
+    let tmp = std::env::temp_dir().join(format!("singular_throughput_{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).expect("tmp dir");
+    let sim_total: f64 = jobs.iter().map(|j| j.scenario.sim.duration).sum();
+    println!(
+        "{} runs ({} scenarios × their controllers), {:.1} s simulated per pass",
+        jobs.len(),
+        jobs.iter()
+            .map(|j| j.scenario.name.as_str())
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        sim_total
+    );
+
+    // set-up: the same runs cut to one step
+    let one_step: Vec<Job> = jobs
+        .iter()
+        .map(|j| {
+            let mut s = j.scenario.clone();
+            s.sim.duration = s.sim.dt;
+            Job {
+                scenario: s,
+                label: j.label.clone(),
+            }
+        })
+        .collect();
+    let (wall, _, _) = pass(&one_step, 1, None);
+    let (wall2, _, _) = pass(&one_step, 1, None);
+    let setup = wall.min(wall2) / jobs.len() as f64;
+
+    println!(
+        "{:>8} {:>10} {:>10} {:>12} {:>14}",
+        "threads", "recording", "runs/s", "sim s / s", "steps/s"
+    );
+    let mut one_thread_run_s = 0.0;
+    for threads in [1, 2] {
+        for record in [false, true] {
+            let mut best = f64::INFINITY;
+            let mut steps = 0;
+            for _ in 0..repeats {
+                let (w, _, s) = pass(&jobs, threads, record.then_some(tmp.as_path()));
+                best = best.min(w);
+                steps = s;
+            }
+            if threads == 1 && !record {
+                one_thread_run_s = best / jobs.len() as f64;
+            }
+            println!(
+                "{threads:>8} {:>10} {:>10.2} {:>12.1} {:>14.0}",
+                if record { "on" } else { "off" },
+                jobs.len() as f64 / best,
+                sim_total / best,
+                steps as f64 / best
+            );
+        }
+    }
+    // the per-step cost of the runs, scaled to a 2 s scenario at 1 kHz
+    let per_sim_s = (one_thread_run_s - setup) * jobs.len() as f64 / sim_total;
+    let two_s = 2.0 * per_sim_s;
+    println!(
+        "set-up per run: {:.2} ms = {:.1} % of a 2 s scenario ({:.0} ms at this machine's mean cost per simulated second, recording off)",
+        setup * 1e3,
+        100.0 * setup / (setup + two_s),
+        (setup + two_s) * 1e3
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}
