@@ -89,7 +89,10 @@ pub(crate) fn engine_stages(
         env.step()?;
     }
     if env.contacts().is_empty() {
-        return Err(invalid("bench contact", "the arm did not come to rest on the table"));
+        return Err(invalid(
+            "bench contact",
+            "the arm did not come to rest on the table",
+        ));
     }
     out.push(time("rapier_step_contact", budget_s, || {
         let _ = black_box(env.step());
@@ -100,7 +103,9 @@ pub(crate) fn engine_stages(
     // q = (0, 60°, 0, −90°, 0, 0) in the air
     let spec: ControllerSpec =
         toml::from_str("kind = \"osc_type2\"").map_err(|e| invalid("bench controller", e))?;
-    let mut ctrl = spec.build(model).map_err(|e| invalid("bench controller", e))?;
+    let mut ctrl = spec
+        .build(model)
+        .map_err(|e| invalid("bench controller", e))?;
     let deg = std::f64::consts::PI / 180.0;
     let q_hold = DVector::from_iterator(
         n,

@@ -6,9 +6,9 @@ mod common;
 
 use std::hint::black_box;
 
+use common::{ntu, rest_on_table, Q0};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
-use common::{ntu, rest_on_table, Q0};
 use nalgebra::DVector;
 use robot_model::RobotModel;
 use sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};

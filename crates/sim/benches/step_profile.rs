@@ -1,5 +1,5 @@
-//! Where one rapier step of the NTU arm goes, outside rapier's pipeline (our torque pairs,
-//! `PhysicsPipeline::step`, state read-back, contact collection) and the pair and constraint
+//! Where one rapier step of the NTU arm goes, outside rapier's pipeline (our torque pairs and
+//! limit rows, `PhysicsPipeline::step`, state read-back, contact collection) and the pair
 //! counts rapier works through, in two states: a gravity-compensated hover (free) and the arm
 //! resting on a table (contact). The stages inside `PhysicsPipeline::step` are split by
 //! sampling it with `perf` (bench/README.md, "Profile of the rapier step").
@@ -12,8 +12,8 @@ mod common;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use common::{ntu, rest_on_table, Q0};
+use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::DVector;
 use robot_model::{RobotModel, UrdfSource};
 use sim::rapier::geometry::InteractionGroups;
@@ -36,63 +36,73 @@ fn env(src: &UrdfSource, model: &RobotModel, contact: bool, options: &RapierOpti
     env
 }
 
-#[derive(Default)]
+/// Per-step times (µs) of the parts, each the smallest mean over 20-step batches: on a shared
+/// machine a batch that was preempted is slower, never faster.
+#[derive(Clone, Copy)]
 struct Parts {
-    refresh: Duration,
-    pipeline: Duration,
-    read_back: Duration,
-    contacts: Duration,
-    whole: Duration,
-    steps: u32,
+    refresh: f64,
+    pipeline: f64,
+    read_back: f64,
+    contacts: f64,
+    whole: f64,
 }
 
-fn us(d: Duration, n: u32) -> f64 {
-    d.as_secs_f64() * 1e6 / f64::from(n.max(1))
-}
+const BATCH: u32 = 20;
 
 /// The parts of `RapierEnv::step`, taken apart with the public API in the same order.
 fn profile(env: &mut RapierEnv, seconds: f64, restart: Option<&DVector<f64>>) -> Parts {
-    let mut p = Parts::default();
+    let mut best = [f64::INFINITY; 5];
     let (mut q, mut qd) = (DVector::zeros(6), DVector::zeros(6));
     let mut contacts: Vec<Contact> = Vec::with_capacity(64);
     let zero = DVector::zeros(6);
+    let arm = env.arm().clone();
     let end = Instant::now() + Duration::from_secs_f64(seconds);
+    let mut whole_turn = false;
     while Instant::now() < end {
-        for _ in 0..200 {
-            let t0 = Instant::now();
-            let arm = env.arm().clone();
-            let w = env.world_mut();
-            let t1 = Instant::now();
-            arm.refresh(&mut w.bodies, &w.multibody_joints)
-                .expect("refresh");
-            let t2 = Instant::now();
-            w.step();
-            let t3 = Instant::now();
-            arm.read_state(&w.multibody_joints, &mut q, &mut qd)
-                .expect("read");
-            black_box(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
-            let t4 = Instant::now();
-            let dt = w.integration_parameters.dt;
-            arm.contacts(&w.narrow_phase, &w.colliders, dt, &mut contacts);
-            let t5 = Instant::now();
-            p.refresh += t2 - t1;
-            p.pipeline += t3 - t2;
-            p.read_back += t4 - t3;
-            p.contacts += t5 - t4;
-            let _ = t0;
-            p.steps += 1;
+        let mut sum = [Duration::ZERO; 4];
+        if whole_turn {
+            // the whole `Environment::step`, same state
+            let t = Instant::now();
+            for _ in 0..BATCH {
+                black_box(env.step().expect("step"));
+            }
+            best[4] = best[4].min(t.elapsed().as_secs_f64() * 1e6 / f64::from(BATCH));
+        } else {
+            for _ in 0..BATCH {
+                let t1 = Instant::now();
+                env.prepare_step().expect("prepare");
+                let t2 = Instant::now();
+                let w = env.world_mut();
+                w.step();
+                let t3 = Instant::now();
+                arm.read_state(&w.multibody_joints, &mut q, &mut qd)
+                    .expect("read");
+                black_box(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
+                let t4 = Instant::now();
+                let dt = w.integration_parameters.dt;
+                arm.contacts(&w.narrow_phase, &w.colliders, dt, &mut contacts);
+                let t5 = Instant::now();
+                sum[0] += t2 - t1;
+                sum[1] += t3 - t2;
+                sum[2] += t4 - t3;
+                sum[3] += t5 - t4;
+            }
+            for (b, s) in best.iter_mut().zip(sum) {
+                *b = b.min(s.as_secs_f64() * 1e6 / f64::from(BATCH));
+            }
         }
+        whole_turn = !whole_turn;
         if let Some(q0) = restart {
             env.set_state(q0, &zero).expect("restart");
         }
     }
-    // the whole `Environment::step`, same state
-    let t = Instant::now();
-    for _ in 0..p.steps.min(20_000) {
-        black_box(env.step().expect("step"));
+    Parts {
+        refresh: best[0],
+        pipeline: best[1],
+        read_back: best[2],
+        contacts: best[3],
+        whole: best[4],
     }
-    p.whole = t.elapsed() * p.steps / p.steps.min(20_000);
-    p
 }
 
 /// (contact pairs in the narrow phase, pairs between two arm links, pairs with contacts).
@@ -102,7 +112,8 @@ fn pairs(env: &RapierEnv) -> (usize, usize, usize) {
     let (mut all, mut arm_arm, mut touching) = (0, 0, 0);
     for pair in w.narrow_phase.contact_pairs() {
         all += 1;
-        if arm.collider_link(pair.collider1).is_some() && arm.collider_link(pair.collider2).is_some()
+        if arm.collider_link(pair.collider1).is_some()
+            && arm.collider_link(pair.collider2).is_some()
         {
             arm_arm += 1;
         }
@@ -113,18 +124,21 @@ fn pairs(env: &RapierEnv) -> (usize, usize, usize) {
     (all, arm_arm, touching)
 }
 
-/// The configurations compared: rapier's defaults for what we cut (CCD on, arm-arm pairs), what
-/// ships, and what ships without joint limits (the most that skipping idle limit rows can save).
+/// The configurations compared: rapier's defaults for what we cut (CCD on, arm-arm pairs, a
+/// limit row per joint and substep), what ships, and what ships without joint limits at all.
 const CONFIGS: [&str; 3] = ["before", "shipped", "no_limits"];
 
 fn configured(src: &UrdfSource, model: &RobotModel, contact: bool, config: &str) -> RapierEnv {
-    let mut options = RapierOptions::default();
+    let mut options = RapierOptions {
+        ccd: config == "before",
+        skip_idle_limit_rows: config != "before",
+        ..Default::default()
+    };
     options.arm.joint_limits = config != "no_limits";
     let mut e = env(src, model, contact, &options);
     if config == "before" {
         let arm = e.arm().clone();
         let w = e.world_mut();
-        w.integration_parameters.max_ccd_substeps = 1;
         for (h, _) in arm.colliders() {
             if let Some(co) = w.colliders.get_mut(*h) {
                 co.set_collision_groups(InteractionGroups::all());
@@ -148,7 +162,7 @@ fn main() {
     let (src, model) = ntu();
     println!(
         "{:8} {:10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}  pairs (all / arm-arm / touching)",
-        "state", "config", "pairs µs", "step µs", "read µs", "contacts", "sum µs", "env.step"
+        "state", "config", "pre µs", "step µs", "read µs", "contacts", "sum µs", "env.step"
     );
     for (name, contact) in [("free", false), ("contact", true)] {
         if only.as_deref().is_some_and(|o| o != name) {
@@ -162,16 +176,10 @@ fn main() {
             let q0 = DVector::from_row_slice(&Q0);
             let p = profile(&mut e, seconds, (!contact).then_some(&q0));
             let (all, arm_arm, touching) = pairs(&e);
-            let n = p.steps;
-            let sum = us(p.refresh + p.pipeline + p.read_back + p.contacts, n);
+            let sum = p.refresh + p.pipeline + p.read_back + p.contacts;
             println!(
                 "{name:8} {config:10} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2} {:9.2}  {all} / {arm_arm} / {touching}",
-                us(p.refresh, n),
-                us(p.pipeline, n),
-                us(p.read_back, n),
-                us(p.contacts, n),
-                sum,
-                us(p.whole, n),
+                p.refresh, p.pipeline, p.read_back, p.contacts, sum, p.whole,
             );
         }
     }

@@ -583,7 +583,7 @@ impl ArmHandles {
             })
     }
 
-    fn multibody_mut<'a>(
+    pub(crate) fn multibody_mut<'a>(
         &self,
         mbj: &'a mut MultibodyJointSet,
     ) -> Result<&'a mut Multibody, SimError> {
@@ -595,6 +595,14 @@ impl ArmHandles {
             .ok_or(SimError::MissingHandle {
                 what: "multibody joint",
             })
+    }
+
+    /// Per joint (model order): its multibody link id, its rapier axis and its velocity limit
+    /// (for [`crate::limit_rows`]).
+    pub(crate) fn joint_axes(&self) -> impl Iterator<Item = (usize, JointAxis, f64)> + '_ {
+        self.joints
+            .iter()
+            .map(|j| (j.link_id, j.rapier_axis, j.velocity))
     }
 
     /// The multibody link of joint `j`, checked to still be the one we inserted.

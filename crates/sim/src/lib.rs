@@ -33,6 +33,7 @@ mod environment;
 mod error;
 mod ftz;
 mod ideal;
+mod limit_rows;
 mod pair_filter;
 mod plugin;
 mod rapier_env;

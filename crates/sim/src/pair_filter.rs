@@ -19,7 +19,8 @@ pub const ARM_GROUP: Group = Group::GROUP_32;
 /// `arm.colliders() => collision groups`: member of [`ARM_GROUP`] only, interacting with every
 /// group but [`ARM_GROUP`]. Two arms filtered this way do not collide with each other either.
 pub fn filter_arm_self_pairs(arm: &ArmHandles, colliders: &mut ColliderSet) {
-    let groups = InteractionGroups::new(ARM_GROUP, Group::ALL ^ ARM_GROUP, InteractionTestMode::And);
+    let groups =
+        InteractionGroups::new(ARM_GROUP, Group::ALL ^ ARM_GROUP, InteractionTestMode::And);
     for (h, _) in arm.colliders() {
         if let Some(co) = colliders.get_mut(*h) {
             co.set_collision_groups(groups);

@@ -11,6 +11,7 @@ use robot_model::{urdf_rs, RobotModel};
 use crate::contacts::collect_contacts;
 use crate::convert::{pose_from_na, pose_to_na, vector_from_na, vector_to_na};
 use crate::environment::{check_state, fit};
+use crate::limit_rows::LimitRows;
 use crate::pair_filter::filter_arm_self_pairs;
 use crate::shapes::check_friction;
 use crate::{
@@ -56,6 +57,11 @@ pub struct RapierOptions {
     /// still walks every body after each solve to decide that. Turn it on for fast, thin loose
     /// objects.
     pub ccd: bool,
+    /// Build a joint-limit row only for joints within reach of their limit in the coming step
+    /// (see the `limit_rows` module docs: exact up to a 25 rad/s jump of joint speed within one
+    /// step). Default `true`; `false` gives rapier's own behaviour (a row per limited joint and
+    /// substep), 9–11 % slower on the NTU arm.
+    pub skip_idle_limit_rows: bool,
 }
 
 impl Default for RapierOptions {
@@ -67,6 +73,7 @@ impl Default for RapierOptions {
             arm: ArmOptions::default(),
             flush_denormals: true,
             ccd: false,
+            skip_idle_limit_rows: true,
         }
     }
 }
@@ -82,6 +89,7 @@ impl Default for RapierOptions {
 pub struct RapierEnv {
     world: PhysicsWorld,
     arm: ArmHandles,
+    limit_rows: Option<LimitRows>,
     n_links: usize,
     time: f64,
     flush_denormals: bool,
@@ -140,10 +148,16 @@ impl RapierEnv {
             &options.arm,
         )?;
         filter_arm_self_pairs(&arm, &mut world.colliders);
+        let limit_rows = if options.skip_idle_limit_rows {
+            Some(LimitRows::new(&arm, &mut world.multibody_joints)?)
+        } else {
+            None
+        };
         let n = model.dof();
         let mut env = RapierEnv {
             world,
             arm,
+            limit_rows,
             n_links: model.links().len(),
             time: 0.0,
             flush_denormals: options.flush_denormals,
@@ -258,6 +272,25 @@ impl RapierEnv {
             .mass_matrix(&self.world.bodies, &mut self.world.multibody_joints, out)
     }
 
+    /// `(held command, state) => rapier's inputs`: what [`Environment::step`] does before
+    /// rapier's pipeline: rebuild the torque pairs about the current joint axes and switch the
+    /// joint-limit rows on for the joints within reach of a limit. Public for profiling
+    /// (`cargo bench -p sim --bench step_profile`); [`Environment::step`] calls it.
+    pub fn prepare_step(&mut self) -> Result<(), SimError> {
+        self.arm
+            .refresh(&mut self.world.bodies, &self.world.multibody_joints)?;
+        if let Some(rows) = &mut self.limit_rows {
+            rows.update(
+                &self.arm,
+                &mut self.world.multibody_joints,
+                self.q_good.as_slice(),
+                self.qd_good.as_slice(),
+                self.world.integration_parameters.dt,
+            )?;
+        }
+        Ok(())
+    }
+
     /// Puts the arm back to the last finite state after a failed step.
     fn restore(&mut self) {
         for h in self.arm.bodies() {
@@ -333,13 +366,13 @@ impl Environment for RapierEnv {
         Ok(a)
     }
 
-    /// `(held command) => (q, q̇, contacts)` after `dt`: rebuild the torque pairs about the
-    /// current axes, one `PhysicsPipeline::step`, a health check, then the contact list.
+    /// `(held command) => (q, q̇, contacts)` after `dt`: [`RapierEnv::prepare_step`] (torque
+    /// pairs about the current axes, limit rows), one `PhysicsPipeline::step`, a health check,
+    /// then the contact list.
     fn step(&mut self) -> Result<StepReport, SimError> {
         let _ftz = self.flush_denormals.then(FlushDenormals::new);
         let t0 = self.time;
-        self.arm
-            .refresh(&mut self.world.bodies, &self.world.multibody_joints)?;
+        self.prepare_step()?;
         self.world.step();
 
         // health: rapier quarantines non-finite bodies; we also check the joint state
