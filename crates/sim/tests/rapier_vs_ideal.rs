@@ -13,7 +13,8 @@
 //! ≈ C·h; with h = 0.25 ms and this motion the measured gap is 9.5e-5 rad (4.7e-5 rad with 8
 //! substeps: exactly first order). The bound 3e-4 rad keeps a 3× margin; the convergence
 //! check (h halved ⇒ gap at least 1.7×
-//! smaller) pins that the gap is discretisation error — a model mismatch (a wrong inertia, a
+//! smaller) pins that the gap is discretisation error, and the default substep count is held to
+//! the accuracy criterion that chose it (gap ≤ 1e-4 rad) — a model mismatch (a wrong inertia, a
 //! lost torque, rapier's default 0.1 damping) would not shrink with h.
 
 mod common;
@@ -115,8 +116,17 @@ fn run(substeps: usize, seconds: f64) -> (f64, f64, f64) {
 fn contact_free_trajectories_agree_and_converge() {
     let (g4, sweep, vmax) = run(4, 2.0);
     let (g8, _, _) = run(8, 2.0);
+    let (g3, _, _) = run(3, 2.0);
     eprintln!(
-        "max |q_rapier − q_ideal| over 2 s: {g4:.2e} rad (4 substeps), {g8:.2e} rad (8 substeps); motion sweeps {sweep:.2} rad, max |q̇| {vmax:.2} rad/s"
+        "max |q_rapier − q_ideal| over 2 s: {g3:.2e} rad (3 substeps), {g4:.2e} rad (4), {g8:.2e} rad (8); motion sweeps {sweep:.2} rad, max |q̇| {vmax:.2} rad/s"
+    );
+    // the accuracy criterion that fixes the default substep count: the smallest count with a
+    // gap ≤ 1e-4 rad on this run (3 substeps: 1.3e-4)
+    let default_substeps = RapierOptions::default().substeps;
+    let (g_default, _, _) = run(default_substeps, 2.0);
+    assert!(
+        g_default <= 1e-4,
+        "default ({default_substeps} substeps) gap {g_default} rad > 1e-4"
     );
     assert!(
         sweep > 0.4,
