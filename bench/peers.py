@@ -123,12 +123,14 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=0.3, help="per stage and round")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "peers.json"))
+    ap.add_argument("--no-build", action="store_true", help="use target/release/singular as it is")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     sp = site_packages()
     exe = build_cpp(sp)
     free, table, mj_version = write_mjcf()
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "singular"], check=True, cwd=ROOT)
+    if not a.no_build:
+        subprocess.run(["cargo", "build", "--release", "-q", "-p", "singular"], check=True, cwd=ROOT)
     o, p = {}, {}
     for r in range(a.rounds):
         print(f"round {r + 1}/{a.rounds} ...", file=sys.stderr)

@@ -21,7 +21,7 @@ STAGES = [
     ("joint rows: limits and motors (every substep)",
      r"unit_joint_limit|unit_joint_motor|GenericJointConstraint|JointGenericInternalConstraintBuilder|JointGenericExternal|velocity_constraints|coupling"),
     ("contact rows (build + solve)",
-     r"contact_constraint|ContactConstraint|ContactWithCoulomb|ContactWithTwist|coulomb|generic_contact|GenericContact|solver_contact|SolverContact|ContactPoint"),
+     r"fill_jacobians|contact_constraint|ContactConstraint|ContactWithCoulomb|ContactWithTwist|coulomb|generic_contact|GenericContact|solver_contact|SolverContact|ContactPoint"),
     ("solver orchestration (staged workers, solver bodies)",
      r"staged_island_solver|SolverBodies|solver_body|StageSync|velocity_solver|VelocitySolver"),
     ("collider AABBs + broad phase",
