@@ -12,6 +12,7 @@ mod map;
 mod observe;
 mod quickbench;
 mod quickbench_record;
+mod quickbench_engine;
 mod report;
 mod run;
 mod scenario;

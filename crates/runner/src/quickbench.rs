@@ -139,5 +139,6 @@ pub fn quick_bench(
         let _ = sim::Environment::step(&mut rapier);
     }));
     out.push(crate::quickbench_record::record_sample(model, budget_s)?);
+    crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;
     Ok(out)
 }

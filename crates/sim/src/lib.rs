@@ -33,6 +33,8 @@ mod environment;
 mod error;
 mod ftz;
 mod ideal;
+mod limit_rows;
+mod pair_filter;
 mod plugin;
 mod rapier_env;
 mod scene;
@@ -45,6 +47,7 @@ pub use environment::{Actuation, Command, Contact, ContactBody, Environment, Ste
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
+pub use pair_filter::{filter_arm_self_pairs, ARM_GROUP};
 pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
 pub use scene::{check_world, configure_world, insert_arm, insert_arm_with, step_world};
