@@ -81,3 +81,83 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
     eprintln!("\n=========\n{msg}\n=========\n");
     None
 }
+
+/// The `share` directory of the pip package `example-robot-data` in the venv of `python`
+/// (`<site-packages>/cmeel.prefix/share`, which holds `example-robot-data/robots/...`): the
+/// package-path entry that resolves its `package://example-robot-data/...` URIs. Installs
+/// `tests/py/requirements.txt` when the package is missing (it has no Python module for
+/// [`python_with`] to probe); `None` when that fails.
+pub fn example_robot_data_share(python: &Path) -> Option<PathBuf> {
+    let _guard = SETUP.lock().unwrap_or_else(|e| e.into_inner());
+    let found = share_dir(python);
+    if found.is_some() {
+        return found;
+    }
+    let req = workspace_root().join("tests/py/requirements.txt");
+    let _ = Command::new(python)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+        .arg(&req)
+        .status();
+    share_dir(python)
+}
+
+fn share_dir(python: &Path) -> Option<PathBuf> {
+    let out = Command::new(python)
+        .args([
+            "-c",
+            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+        ])
+        .output()
+        .ok()?;
+    let purelib = String::from_utf8(out.stdout).ok()?;
+    let share = Path::new(purelib.trim()).join("cmeel.prefix/share");
+    share.join("example-robot-data/robots").is_dir().then_some(share)
+}
+
+/// A deterministic uniform sample in [0, 1) (64-bit LCG), for reproducible random states.
+pub fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// `count` random vectors with entry `i` uniform in `[lower[i], upper[i]]`, each bound
+/// clipped to ±3 (continuous joints: ±3 rad).
+pub fn random_vectors(lower: &[f64], upper: &[f64], count: usize, seed: &mut u64) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|_| {
+            lower
+                .iter()
+                .zip(upper)
+                .map(|(&l, &u)| {
+                    let (lo, hi) = (l.max(-3.0), u.min(3.0));
+                    lo + (hi - lo) * lcg(seed)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Runs `tests/py/pinocchio_check.py` with the JSON `request` and returns its JSON reply;
+/// panics (naming `what`) when the script fails.
+pub fn pinocchio_reference(python: &Path, request: &serde_json::Value, what: &str) -> serde_json::Value {
+    use std::io::Write;
+    use std::process::Stdio;
+    let script = workspace_root().join("tests/py/pinocchio_check.py");
+    let mut child = Command::new(python)
+        .arg(&script)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("spawn python");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(request.to_string().as_bytes())
+        .expect("write request");
+    let out = child.wait_with_output().expect("python output");
+    assert!(out.status.success(), "pinocchio script failed on {what}");
+    serde_json::from_slice(&out.stdout).expect("json")
+}

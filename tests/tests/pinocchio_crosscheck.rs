@@ -1,28 +1,112 @@
-//! Pins our FK, tip Jacobian, mass matrix and gravity torque against Pinocchio (an independent
-//! implementation, installed with pip) on every robot in robots/ at random q, to 1e-9.
+//! Pins our FK, tip Jacobian, J̇q̇, mass matrix, gravity and Coriolis torques against Pinocchio
+//! (an independent implementation, installed with pip) at random states, to 1e-9: on every
+//! robot in robots/, and on every serial arm with a named tip in the pip package
+//! `example-robot-data`, where the joints off the chain are locked and the reference is
+//! Pinocchio's `buildReducedModel` on the same lock configuration.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use kinematics::*;
 use nalgebra::DVector;
 use robot_model::{ModelOptions, RobotModel};
 use serde_json::{json, Value};
-use singular_tests::{python_with, workspace_root};
+use singular_tests::{
+    example_robot_data_share, pinocchio_reference, python_with, random_vectors, workspace_root,
+};
 
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (*seed >> 11) as f64 / (1u64 << 53) as f64
+/// Compares one robot at 25 random states; returns the largest difference seen.
+fn check(python: &Path, path: &Path, options: &ModelOptions, label: &str, seed: &mut u64) -> f64 {
+    let model = RobotModel::from_file(path, options).unwrap_or_else(|e| panic!("{label}: {e}"));
+    let n = model.dof();
+    let lower: Vec<f64> = model.lower_limits().collect();
+    let upper: Vec<f64> = model.upper_limits().collect();
+    let qs = random_vectors(&lower, &upper, 25, seed);
+    let qds = random_vectors(&vec![-2.0; n], &vec![2.0; n], 25, seed);
+    let lock: serde_json::Map<String, Value> = options
+        .lock
+        .iter()
+        .map(|(k, v)| (k.clone(), json!(v)))
+        .collect();
+    let tip = model.link(model.tip()).name.clone();
+    let req = json!({"urdf": path, "tip": tip, "qs": qs, "qds": qds, "lock": lock});
+    let reply = pinocchio_reference(python, &req, label);
+    let names: Vec<&str> = reply["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(names, model.joint_names().collect::<Vec<_>>(), "{label}: joint order");
+    let locked: Vec<&str> = reply["locked"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let mut ours: Vec<&str> = model.locked_joints().iter().map(|l| l.name.as_str()).collect();
+    let mut theirs = locked.clone();
+    ours.sort_unstable();
+    theirs.sort_unstable();
+    assert_eq!(ours, theirs, "{label}: locked joints");
+
+    let mut kin = KinematicsData::new(&model);
+    let mut dy = DynamicsData::new(&model);
+    let mut worst: f64 = 0.0;
+    for ((q, qd), st) in qs.iter().zip(&qds).zip(reply["states"].as_array().unwrap()) {
+        let qv = DVector::from_column_slice(q);
+        let qdv = DVector::from_column_slice(qd);
+        update_kinematics(&model, &mut kin, &qv, &qdv);
+        mass_matrix(&model, &kin, &mut dy);
+        coriolis_and_gravity(&model, &kin, &mut dy, &qdv);
+        let get = |v: &Value, i: usize| v[i].as_f64().unwrap();
+        let get2 = |v: &Value, i: usize, j: usize| v[i][j].as_f64().unwrap();
+        let mut diff = |what: &str, ours: f64, theirs: f64| {
+            let d = (ours - theirs).abs();
+            assert!(d < 1e-9, "{label} q={q:?} qd={qd:?}: {what} differs by {d}");
+            worst = worst.max(d);
+        };
+        let r = kin.world_from_tip.rotation.to_rotation_matrix();
+        for i in 0..3 {
+            diff("FK position", kin.world_from_tip.translation.vector[i], get(&st["position"], i));
+            for j in 0..3 {
+                diff("FK rotation", r[(i, j)], get2(&st["rotation"], i, j));
+            }
+        }
+        for i in 0..6 {
+            for j in 0..n {
+                diff(&format!("J[{i}][{j}]"), kin.jacobian[(i, j)], get2(&st["jacobian"], i, j));
+            }
+            diff(
+                &format!("J̇q̇[{i}]"),
+                kin.bias_acceleration[i],
+                get(&st["bias_acceleration"], i),
+            );
+        }
+        for i in 0..n {
+            for j in 0..n {
+                diff(
+                    &format!("M[{i}][{j}]"),
+                    dy.mass_matrix[(i, j)],
+                    get2(&st["mass_matrix"], i, j),
+                );
+            }
+            diff(&format!("g[{i}]"), dy.gravity[i], get(&st["gravity"], i));
+            diff(&format!("b[{i}] - g[{i}]"), dy.coriolis[i], get(&st["coriolis"], i));
+        }
+    }
+    eprintln!(
+        "pinocchio agrees on {label} ({n} DoF, {} locked) at {} random states: max |diff| {worst:.1e}",
+        locked.len(),
+        qs.len()
+    );
+    worst
 }
 
 #[test]
-fn fk_jacobian_mass_matrix_and_gravity_agree_with_pinocchio() {
+fn shipped_robots_agree_with_pinocchio() {
     let Some(python) = python_with(&["pinocchio", "numpy"], "pinocchio_crosscheck") else {
         return;
     };
-    let script = workspace_root().join("tests/py/pinocchio_check.py");
     let mut seed = 1234u64;
     for rel in [
         "ntu_arm/ntu_arm.urdf",
@@ -31,86 +115,65 @@ fn fk_jacobian_mass_matrix_and_gravity_agree_with_pinocchio() {
         "puma560/puma560.urdf",
     ] {
         let path = workspace_root().join("robots").join(rel);
-        let model = RobotModel::from_file(&path, &ModelOptions::default()).expect("robot loads");
-        let qs: Vec<Vec<f64>> = (0..25)
-            .map(|_| {
-                model
-                    .joints()
-                    .iter()
-                    .map(|j| {
-                        let lo = j.limits.lower.max(-3.0);
-                        let hi = j.limits.upper.min(3.0); // continuous joints: ±3 rad
-                        lo + (hi - lo) * lcg(&mut seed)
-                    })
-                    .collect()
-            })
-            .collect();
-        let req = json!({"urdf": path, "tip": "tool", "qs": qs});
-        let mut child = Command::new(&python)
-            .arg(&script)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("spawn python");
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(req.to_string().as_bytes())
-            .expect("write request");
-        let out = child.wait_with_output().expect("python output");
-        assert!(out.status.success(), "pinocchio script failed on {rel}");
-        let reply: Value = serde_json::from_slice(&out.stdout).expect("json");
-        let names: Vec<&str> = reply["joint_names"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap())
-            .collect();
-        assert_eq!(
-            names,
-            model.joint_names().collect::<Vec<_>>(),
-            "{rel}: joint order"
-        );
+        check(&python, &path, &ModelOptions::default(), rel, &mut seed);
+    }
+}
 
-        let mut kin = KinematicsData::new(&model);
-        let mut dy = DynamicsData::new(&model);
-        let n = model.dof();
-        for (q, st) in qs.iter().zip(reply["states"].as_array().unwrap()) {
-            let qv = DVector::from_column_slice(q);
-            forward_kinematics(&model, &mut kin, &qv);
-            tip_jacobian(&model, &mut kin);
-            mass_matrix(&model, &kin, &mut dy);
-            coriolis_and_gravity(&model, &kin, &mut dy, &DVector::zeros(n));
-            let get = |v: &Value, i: usize, j: usize| v[i][j].as_f64().unwrap();
-            let mut err: f64 = 0.0;
-            for i in 0..3 {
-                err = err.max(
-                    (kin.world_from_tip.translation.vector[i]
-                        - st["position"][i].as_f64().unwrap())
-                    .abs(),
-                );
-                let r = kin.world_from_tip.rotation.to_rotation_matrix();
-                for j in 0..3 {
-                    err = err.max((r[(i, j)] - get(&st["rotation"], i, j)).abs());
-                }
-            }
-            assert!(err < 1e-9, "{rel} q={q:?}: FK differs by {err}");
-            for i in 0..6 {
-                for j in 0..n {
-                    let d = (kin.jacobian[(i, j)] - get(&st["jacobian"], i, j)).abs();
-                    assert!(d < 1e-9, "{rel} q={q:?}: J[{i}][{j}] differs by {d}");
-                }
-            }
-            for i in 0..n {
-                for j in 0..n {
-                    let d = (dy.mass_matrix[(i, j)] - get(&st["mass_matrix"], i, j)).abs();
-                    assert!(d < 1e-9, "{rel} q={q:?}: M[{i}][{j}] differs by {d}");
-                }
-                let d = (dy.gravity[i] - st["gravity"][i].as_f64().unwrap()).abs();
-                assert!(d < 1e-9, "{rel} q={q:?}: g[{i}] differs by {d}");
-            }
-        }
-        eprintln!("pinocchio agrees on {rel} at {} random q", qs.len());
+/// Every serial arm with a named tip in `example-robot-data`: (file under `robots/`, tip,
+/// DoF, lock values of joints off the chain).
+const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
+    ("ur_description/urdf/ur3_robot.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur3_joint_limited_robot.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur3_gripper.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur5_robot.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur5_joint_limited_robot.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur5_gripper.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur10_robot.urdf", "tool0", 6, &[]),
+    ("ur_description/urdf/ur10_joint_limited_robot.urdf", "tool0", 6, &[]),
+    ("panda_description/urdf/panda.urdf", "panda_link8", 7, &[]),
+    (
+        "panda_description/urdf/panda_collision.urdf",
+        "panda_link8",
+        7,
+        &[("panda_finger_joint1", 0.03), ("panda_finger_joint2", 0.01)],
+    ),
+    ("z1_description/urdf/z1.urdf", "link06", 6, &[]),
+    ("z1_description/urdf/z1.urdf", "link06", 6, &[("jointGripper", -1.0)]),
+    ("talos_data/robots/talos_left_arm.urdf", "arm_left_7_link", 7, &[]),
+    ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector", 6, &[]),
+    ("xarm_description/urdf/xarm7.urdf", "link_eef", 7, &[]),
+    ("so_arm_description/urdf/so100.urdf", "gripper", 5, &[]),
+    ("so_arm_description/urdf/so101.urdf", "gripper_frame_link", 5, &[("gripper", 0.5)]),
+    ("baxter_description/urdf/baxter.urdf", "left_gripper", 7, &[("right_e1", 1.0)]),
+    ("double_pendulum_description/urdf/double_pendulum.urdf", "link2", 2, &[]),
+    ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", "link2", 2, &[]),
+    ("asr_twodof_description/urdf/TwoDofs.urdf", "Tip", 2, &[]),
+    ("finger_edu_description/robots/finger_edu.urdf", "finger_tip_link", 3, &[]),
+];
+
+#[test]
+fn published_arms_agree_with_pinocchio_reduced_models() {
+    let what = "pinocchio_crosscheck (published arms)";
+    let Some(python) = python_with(&["pinocchio", "numpy"], what) else {
+        return;
+    };
+    let Some(share) = example_robot_data_share(&python) else {
+        let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
+        assert!(std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"), "{msg}");
+        eprintln!("\n=========\n{msg}\n=========\n");
+        return;
+    };
+    let robots = share.join("example-robot-data/robots");
+    let mut seed = 99u64;
+    for &(rel, tip, dof, lock) in PUBLISHED {
+        let options = ModelOptions {
+            tip: Some(tip.to_string()),
+            lock: lock.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        };
+        let path = robots.join(rel);
+        let label = format!("{rel} (tip {tip}, lock {lock:?})");
+        let model = RobotModel::from_file(&path, &options).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(model.dof(), dof, "{label}");
+        check(&python, &path, &options, &label, &mut seed);
     }
 }

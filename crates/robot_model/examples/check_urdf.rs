@@ -5,7 +5,10 @@ fn main() {
         eprintln!("usage: check_urdf FILE [TIP]");
         std::process::exit(2);
     };
-    let opts = robot_model::ModelOptions { tip: args.next() };
+    let opts = robot_model::ModelOptions {
+        tip: args.next(),
+        ..Default::default()
+    };
     match robot_model::RobotModel::from_file(&path, &opts) {
         Ok(m) => println!(
             "{}: {} dof, tip {}, reach {:.4} m",

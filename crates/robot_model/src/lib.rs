@@ -12,12 +12,19 @@
 #![warn(missing_docs)]
 
 mod error;
+mod inertial;
+mod limits;
 mod model;
+mod off_chain;
+mod package;
 pub mod sample;
 mod urdf;
 mod xml_scan;
 
 pub use error::{Element, ModelError, Position};
-pub use model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+pub use model::{
+    Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, LockedJoint, RobotModel, WeldedLink,
+};
+pub use package::{resolve_uri, PackagePath};
 pub use urdf::{ModelOptions, UrdfSource};
 pub use urdf_rs;

@@ -134,6 +134,32 @@ pub struct Link {
     pub body_from_link: Isometry3<f64>,
 }
 
+/// A link off the chain, welded to the chain body it hangs from at the lock configuration.
+#[derive(Debug, Clone)]
+pub struct WeldedLink {
+    /// URDF name.
+    pub name: String,
+    /// The URDF parent link (on the chain or itself welded).
+    pub parent_link: String,
+    /// The URDF joint between `parent_link` and this link.
+    pub joint: String,
+    /// The actuated joint whose body carries this link; `None` when it hangs from the root.
+    pub body: Option<JointId>,
+    /// Pose of this link in its parent link's frame, joint locked.
+    pub parent_from_link: Isometry3<f64>,
+    /// Pose of this link in the body frame (the root frame when `body` is `None`).
+    pub body_from_link: Isometry3<f64>,
+}
+
+/// A movable joint off the chain and the value it is locked at (rad or m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockedJoint {
+    /// URDF name.
+    pub name: String,
+    /// Lock value (0 unless set through [`crate::ModelOptions::lock`]).
+    pub value: f64,
+}
+
 /// A serial chain compiled from URDF, immutable after construction.
 ///
 /// Frames: the root link's frame is the world frame. Joint `i` (a [`JointId`]) moves body `i`,
@@ -146,6 +172,8 @@ pub struct RobotModel {
     pub(crate) joints: Vec<Joint>,
     pub(crate) bodies: Vec<Body>,
     pub(crate) links: Vec<Link>,
+    pub(crate) welded: Vec<WeldedLink>,
+    pub(crate) locked: Vec<LockedJoint>,
     pub(crate) tip: LinkId,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) reach: f64,
@@ -183,6 +211,16 @@ impl RobotModel {
     /// Links on the chain, root first, tip last (tip included).
     pub fn links(&self) -> &[Link] {
         &self.links
+    }
+    /// Links off the chain, welded to chain bodies (their inertia is in [`Self::bodies`]),
+    /// parents before children.
+    pub fn welded_links(&self) -> &[WeldedLink] {
+        &self.welded
+    }
+    /// Every movable joint off the chain with the value it is locked at, in the order the
+    /// welded links are listed.
+    pub fn locked_joints(&self) -> &[LockedJoint] {
+        &self.locked
     }
     /// One link.
     pub fn link(&self, id: LinkId) -> &Link {

@@ -1,13 +1,16 @@
 //! URDF → [`RobotModel`]: parse once, validate everything, resolve names to ids.
 
 use std::collections::{HashMap, HashSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use urdf_rs::JointType;
 
 use crate::error::{Element, ModelError, Position};
-use crate::model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+use crate::inertial::{inertial_all_zero, validate_inertial};
+use crate::limits::limits_of;
+use crate::model::{Body, Joint, JointId, JointKind, Link, LinkId, RobotModel};
+use crate::off_chain::{weld_off_chain, ChainLink};
 use crate::xml_scan::{self, XmlScan};
 
 /// Options for [`RobotModel::from_urdf_str`] and friends.
@@ -15,6 +18,10 @@ use crate::xml_scan::{self, XmlScan};
 pub struct ModelOptions {
     /// The tip link; `None` selects the end of the single chain (an error if the tree branches).
     pub tip: Option<String>,
+    /// Lock values (rad or m) of movable joints off the chain, by joint name; every other
+    /// off-chain joint is locked at 0. Bodies off the chain are welded to the chain body they
+    /// hang from in this configuration and their inertia is merged into it.
+    pub lock: Vec<(String, f64)>,
 }
 
 /// A parsed URDF together with its text, ready to be compiled (and reused by the simulator
@@ -27,6 +34,8 @@ pub struct UrdfSource {
     pub text: String,
     /// urdf-rs's parse.
     pub robot: urdf_rs::Robot,
+    /// The file it was read from (`None` for text), the base of relative mesh URIs.
+    pub path: Option<PathBuf>,
     scan: XmlScan,
 }
 
@@ -39,7 +48,9 @@ impl UrdfSource {
             source_name: source_name.clone(),
             message: e.to_string(),
         })?;
-        Self::from_str(&text, &source_name)
+        let mut src = Self::from_str(&text, &source_name)?;
+        src.path = Some(path.to_path_buf());
+        Ok(src)
     }
 
     /// Parses URDF text; `source_name` is used in error messages.
@@ -59,8 +70,16 @@ impl UrdfSource {
             source_name: source_name.to_string(),
             text: text.to_string(),
             robot,
+            path: None,
             scan,
         })
+    }
+
+    pub(crate) fn ctx(&self) -> Ctx<'_> {
+        Ctx {
+            source: &self.source_name,
+            scan: Some(&self.scan),
+        }
     }
 
     /// Compiles the model.
@@ -99,20 +118,20 @@ fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-struct Ctx<'a> {
+pub(crate) struct Ctx<'a> {
     source: &'a str,
     scan: Option<&'a XmlScan>,
 }
 
 impl Ctx<'_> {
-    fn link_el(&self, name: &str) -> Element {
+    pub(crate) fn link_el(&self, name: &str) -> Element {
         Element {
             tag: "link",
             name: name.to_string(),
             position: self.pos(true, name),
         }
     }
-    fn joint_el(&self, name: &str) -> Element {
+    pub(crate) fn joint_el(&self, name: &str) -> Element {
         Element {
             tag: "joint",
             name: name.to_string(),
@@ -127,7 +146,7 @@ impl Ctx<'_> {
             s.joints.get(name).copied()
         }
     }
-    fn invalid(&self, element: Element, message: impl Into<String>) -> ModelError {
+    pub(crate) fn invalid(&self, element: Element, message: impl Into<String>) -> ModelError {
         ModelError::Invalid {
             source_name: self.source.to_string(),
             element,
@@ -136,11 +155,11 @@ impl Ctx<'_> {
     }
 }
 
-fn finite3(v: &[f64; 3]) -> bool {
+pub(crate) fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-fn pose_to_iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(crate) fn pose_to_iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
     Isometry3::from_parts(
@@ -358,20 +377,37 @@ fn compile(
         ));
     }
 
-    // inertias into bodies
-    for link in &links {
-        let ul = &robot.links[link_index[link.name.as_str()]];
-        let declared = match scan.and_then(|s| s.links_with_inertial.get(&link.name)) {
+    // bodies off the chain, welded at the lock configuration
+    let chain: Vec<ChainLink<'_>> = links
+        .iter()
+        .map(|l| (l.name.as_str(), l.body, l.body_from_link))
+        .collect();
+    let (welded, locked) = weld_off_chain(&ctx, robot, &chain, &options.lock)?;
+
+    // inertias into bodies: chain links, then welded links
+    let pieces = links
+        .iter()
+        .map(|l| (l.name.as_str(), l.body, l.body_from_link))
+        .chain(
+            welded
+                .iter()
+                .map(|w| (w.name.as_str(), w.body, w.body_from_link)),
+        );
+    for (name, body, body_from_link) in pieces {
+        let ul = &robot.links[link_index[name]];
+        let declared = match scan.and_then(|s| s.links_with_inertial.get(name)) {
             Some(&d) => d,
             None => !inertial_all_zero(&ul.inertial),
         };
         if !declared {
             continue;
         }
-        let (mass, com, inertia) = validate_inertial(&ctx, &link.name, &ul.inertial)?;
-        if let Some(b) = link.body {
-            let com_b = link.body_from_link * nalgebra::Point3::from(com);
-            let r = link.body_from_link.rotation.to_rotation_matrix();
+        let Some((mass, com, inertia)) = validate_inertial(&ctx, name, &ul.inertial)? else {
+            continue;
+        };
+        if let Some(b) = body {
+            let com_b = body_from_link * nalgebra::Point3::from(com);
+            let r = body_from_link.rotation.to_rotation_matrix();
             let inertia_b = r.matrix() * inertia * r.matrix().transpose();
             bodies[b.0].add(mass, com_b.coords, inertia_b);
         }
@@ -405,135 +441,10 @@ fn compile(
         joints,
         bodies,
         links,
+        welded,
+        locked,
         tip,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         reach,
     })
-}
-
-fn limits_of(
-    ctx: &Ctx<'_>,
-    uj: &urdf_rs::Joint,
-    kind: JointKind,
-) -> Result<JointLimits, ModelError> {
-    let l = &uj.limit;
-    let el = || ctx.joint_el(&uj.name);
-    for (name, v) in [
-        ("lower", l.lower),
-        ("upper", l.upper),
-        ("velocity", l.velocity),
-        ("effort", l.effort),
-    ] {
-        if !v.is_finite() {
-            return Err(ctx.invalid(el(), format!("<limit> {name} is not finite ({v})")));
-        }
-    }
-    let absent = l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0 && l.effort == 0.0;
-    if kind == JointKind::Continuous {
-        let unlimited = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
-        return Ok(JointLimits {
-            lower: f64::NEG_INFINITY,
-            upper: f64::INFINITY,
-            velocity: if absent {
-                f64::INFINITY
-            } else {
-                unlimited(l.velocity)
-            },
-            effort: if absent {
-                f64::INFINITY
-            } else {
-                unlimited(l.effort)
-            },
-        });
-    }
-    if absent {
-        return Err(ctx.invalid(el(), "revolute and prismatic joints need a <limit> element"));
-    }
-    if l.lower > l.upper {
-        return Err(ctx.invalid(
-            el(),
-            format!("<limit> lower {} is above upper {}", l.lower, l.upper),
-        ));
-    }
-    if l.velocity <= 0.0 {
-        return Err(ctx.invalid(
-            el(),
-            format!("<limit> velocity must be > 0 (got {})", l.velocity),
-        ));
-    }
-    if l.effort <= 0.0 {
-        return Err(ctx.invalid(
-            el(),
-            format!("<limit> effort must be > 0 (got {})", l.effort),
-        ));
-    }
-    Ok(JointLimits {
-        lower: l.lower,
-        upper: l.upper,
-        velocity: l.velocity,
-        effort: l.effort,
-    })
-}
-
-fn inertial_all_zero(i: &urdf_rs::Inertial) -> bool {
-    let t = &i.inertia;
-    i.mass.value == 0.0
-        && [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz]
-            .iter()
-            .all(|&v| v == 0.0)
-}
-
-/// Validates an `<inertial>`: finite numbers, mass > 0, inertia symmetric positive
-/// semidefinite with principal moments satisfying the triangle inequality. Returns the mass,
-/// the centre of mass in the link frame and the inertia about it in link-frame axes (the
-/// `<origin rpy>` rotation applied: I_link = R I Rᵀ).
-fn validate_inertial(
-    ctx: &Ctx<'_>,
-    link: &str,
-    inertial: &urdf_rs::Inertial,
-) -> Result<(f64, Vector3<f64>, Matrix3<f64>), ModelError> {
-    let el = || ctx.link_el(link);
-    let m = inertial.mass.value;
-    if !m.is_finite() {
-        return Err(ctx.invalid(el(), format!("<inertial> mass is not finite ({m})")));
-    }
-    if m <= 0.0 {
-        return Err(ctx.invalid(el(), format!("<inertial> mass must be > 0 (got {m})")));
-    }
-    if !finite3(&inertial.origin.xyz.0) || !finite3(&inertial.origin.rpy.0) {
-        return Err(ctx.invalid(el(), "non-finite number in <inertial><origin>"));
-    }
-    let t = &inertial.inertia;
-    let vals = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
-    if vals.iter().any(|v| !v.is_finite()) {
-        return Err(ctx.invalid(el(), "non-finite number in <inertia>"));
-    }
-    let i = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
-    let scale = i.abs().max().max(1e-12);
-    let tol = 1e-9 * scale;
-    let eig = i.symmetric_eigenvalues();
-    let (e0, e1, e2) = (eig[0], eig[1], eig[2]);
-    if e0.min(e1).min(e2) < -tol {
-        return Err(ctx.invalid(
-            el(),
-            format!("<inertia> is not positive semidefinite (principal moments {e0:.6e}, {e1:.6e}, {e2:.6e})"),
-        ));
-    }
-    let mut p = [e0, e1, e2];
-    p.sort_by(|a, b| a.total_cmp(b));
-    if p[0] + p[1] < p[2] - tol {
-        return Err(ctx.invalid(
-            el(),
-            format!(
-                "<inertia> violates the triangle inequality (principal moments {:.6e} + {:.6e} < {:.6e})",
-                p[0], p[1], p[2]
-            ),
-        ));
-    }
-    let origin = pose_to_iso(&inertial.origin);
-    let r = origin.rotation.to_rotation_matrix();
-    let inertia_link = r.matrix() * i * r.matrix().transpose();
-    Ok((m, origin.translation.vector, inertia_link))
 }

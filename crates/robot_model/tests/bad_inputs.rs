@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robot_model::{ModelOptions, RobotModel};
+use robot_model::{ModelOptions, PackagePath, UrdfSource};
 
 #[test]
 fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
@@ -20,11 +20,28 @@ fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
             continue;
         }
         let mut opts = ModelOptions::default();
-        if let Some(tip) = option.strip_prefix("tip=") {
-            opts.tip = Some(tip.to_string());
+        let mut simulator_only = false;
+        for o in option.split(';') {
+            if let Some(tip) = o.strip_prefix("tip=") {
+                opts.tip = Some(tip.to_string());
+            } else if let Some(list) = o.strip_prefix("lock=") {
+                for kv in list.split(',') {
+                    let (k, v) = kv.split_once('=').expect("lock=joint=value");
+                    opts.lock.push((k.to_string(), v.parse().expect("lock value")));
+                }
+            }
+            simulator_only |= o == "sim";
+        }
+        if simulator_only {
+            continue;
         }
         let path = dir.join(file);
-        let result = std::panic::catch_unwind(|| RobotModel::from_file(&path, &opts));
+        let result = std::panic::catch_unwind(|| {
+            let mut src = UrdfSource::from_file(&path)?;
+            let model = src.compile(&opts)?;
+            src.resolve_collision_meshes(&PackagePath::default())?;
+            Ok::<_, robot_model::ModelError>(model)
+        });
         let err = match result {
             Err(_) => panic!("{file}: loader panicked"),
             Ok(Ok(_)) => panic!("{file}: accepted, expected an error containing {expected:?}"),

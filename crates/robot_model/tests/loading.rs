@@ -1,5 +1,6 @@
 //! Pins URDF compilation: every robot in robots/ loads, rotated inertials are rotated, fixed
-//! joints fold into bodies, a named tip selects one branch of a tree, limits are read.
+//! joints fold into bodies, a named tip selects one branch of a tree (the others welded to it),
+//! limits are read.
 
 use std::path::Path;
 
@@ -97,6 +98,7 @@ fn named_tip_selects_a_branch_and_fixed_links_merge() {
         "tree.urdf",
         &ModelOptions {
             tip: Some("d".into()),
+            ..Default::default()
         },
     )
     .unwrap();
@@ -108,15 +110,18 @@ fn named_tip_selects_a_branch_and_fixed_links_merge() {
             .collect::<Vec<_>>(),
         ["world", "a", "c", "d"]
     );
-    // body of j1 = a (1 kg at 0) + c (3 kg at (1,0,0.5)): the off-chain branch b is ignored
+    // body of j1 = a (1 kg at 0) + c (3 kg at (1,0,0.5)) + the off-chain branch b welded at
+    // j2 = 0 (1 kg at (0,0,1))
     let b = m.bodies()[0];
-    assert!((b.mass - 4.0).abs() < 1e-15);
-    assert!((b.com - Vector3::new(0.75, 0.0, 0.375)).norm() < 1e-15);
+    assert!((b.mass - 5.0).abs() < 1e-15);
+    assert!((b.com - Vector3::new(0.6, 0.0, 0.5)).norm() < 1e-15);
+    assert_eq!(m.locked_joints()[0].name, "j2");
     let m2 = RobotModel::from_urdf_str(
         urdf,
         "tree.urdf",
         &ModelOptions {
             tip: Some("b".into()),
+            ..Default::default()
         },
     )
     .unwrap();

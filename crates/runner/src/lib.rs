@@ -27,7 +27,8 @@ pub use run::{
     Prepared, RunOptions, RunOutput,
 };
 pub use scenario::{
-    Engine, Expectations, ObstacleSpec, RecordingSpec, RobotSpec, Scenario, ShapeSpec, SimSpec,
+    Engine, Expectations, MeshCollisionSpec, ObstacleSpec, RecordingSpec, RobotSpec, Scenario,
+    ShapeSpec, SimSpec,
     TaskKind, SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};

@@ -70,12 +70,17 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
         file: s.source.display().to_string(),
         message: format!("robot.urdf: {e}"),
     };
-    let urdf = UrdfSource::from_file(s.urdf_path()).map_err(in_scenario)?;
+    let mut urdf = UrdfSource::from_file(s.resolve_urdf()?).map_err(in_scenario)?;
     let model = urdf
         .compile(&ModelOptions {
             tip: s.robot.tip.clone(),
+            lock: s.robot.lock.iter().map(|(k, v)| (k.clone(), *v)).collect(),
         })
         .map_err(in_scenario)?;
+    if s.sim.engine == Engine::Rapier {
+        urdf.resolve_collision_meshes(&s.package_path())
+            .map_err(in_scenario)?;
+    }
     let n = model.dof();
     let q0 = match (&s.sim.initial_q, &s.sim.initial_q_deg) {
         (Some(q), _) => q.clone(),
@@ -200,9 +205,13 @@ fn build_env(s: &Scenario, p: &Prepared) -> Result<Box<dyn sim::Environment>, Ru
             &sim::IdealOptions { dt: s.sim.dt },
         )?),
         Engine::Rapier => {
-            let opts = sim::RapierOptions {
+            let mut opts = sim::RapierOptions {
                 dt: s.sim.dt,
                 ..Default::default()
+            };
+            opts.arm.mesh_collision = match s.robot.mesh_collision {
+                crate::scenario::MeshCollisionSpec::ConvexHull => sim::MeshCollision::ConvexHull,
+                crate::scenario::MeshCollisionSpec::Trimesh => sim::MeshCollision::TriMesh,
             };
             let mut env = sim::RapierEnv::new(&p.urdf.robot, &p.model, &opts)?;
             for o in &s.obstacles {
@@ -245,6 +254,15 @@ fn header(
         .map(|w| FrameEdge::new(&w[0].name, &w[1].name))
         .collect();
     let mut fixed = Vec::new();
+    if links[0].name != "world" {
+        // the obstacles hang from "world": tie the arm's root to it
+        frames.push(FrameEdge::new("world", &links[0].name));
+        fixed.push(Isometry3::identity());
+    }
+    for w in p.model.welded_links() {
+        frames.push(FrameEdge::new(&w.parent_link, &w.name));
+        fixed.push(w.parent_from_link);
+    }
     for (i, o) in s.obstacles.iter().enumerate() {
         frames.push(FrameEdge::new("world", &format!("env_{i}")));
         fixed.push(obstacle_pose(&o.position, &o.rpy_deg));

@@ -51,14 +51,37 @@ pub struct Scenario {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// URDF path, relative to the scenario file.
+    /// URDF path, relative to the scenario file, or a `package://name/...` URI found through
+    /// the package search path (`robot_model::resolve_uri`: the scenario's directory and its
+    /// parents, `package_path`, `--package-path`, `ROS_PACKAGE_PATH`).
     pub urdf: PathBuf,
     /// Tip link (default: end of the single chain).
     #[serde(default)]
     pub tip: Option<String>,
+    /// Lock values (rad or m) of joints off the chain, by name; the others are locked at 0.
+    #[serde(default)]
+    pub lock: BTreeMap<String, f64>,
+    /// Directories searched for `package://` URIs (the robot file and its collision meshes),
+    /// relative to the scenario file; the CLI's `--package-path` adds to them.
+    #[serde(default)]
+    pub package_path: Vec<PathBuf>,
+    /// Collision meshes as `convex_hull` (default) or `trimesh` (rapier engine).
+    #[serde(default)]
+    pub mesh_collision: MeshCollisionSpec,
     /// Task rows: `full` (6) or `planar` (x, y, yaw).
     #[serde(default)]
     pub task: TaskKind,
+}
+
+/// How collision meshes become shapes.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshCollisionSpec {
+    /// The convex hull of each mesh.
+    #[default]
+    ConvexHull,
+    /// The triangle mesh itself.
+    Trimesh,
 }
 
 /// Task-space selection.
@@ -418,6 +441,30 @@ impl Scenario {
     /// Controller labels in file order (sorted).
     pub fn labels(&self) -> Vec<String> {
         self.controllers.keys().cloned().collect()
+    }
+
+    /// The package search path: `robot.package_path` resolved against the scenario's
+    /// directory, then `ROS_PACKAGE_PATH`.
+    pub fn package_path(&self) -> robot_model::PackagePath {
+        let dir = self.source.parent().unwrap_or(Path::new("."));
+        robot_model::PackagePath::new(
+            self.robot
+                .package_path
+                .iter()
+                .map(|p| if p.is_absolute() { p.clone() } else { dir.join(p) })
+                .collect(),
+        )
+    }
+
+    /// The URDF file: a `package://` URI resolved through [`Scenario::package_path`], any
+    /// other path against the scenario's directory.
+    pub fn resolve_urdf(&self) -> Result<PathBuf, RunnerError> {
+        let uri = self.robot.urdf.to_string_lossy();
+        if !uri.starts_with("package://") {
+            return Ok(self.urdf_path());
+        }
+        robot_model::resolve_uri(&uri, Some(&self.source), &self.package_path())
+            .map_err(|m| self.err("robot.urdf", m))
     }
 
     /// The URDF path resolved against the scenario's directory.

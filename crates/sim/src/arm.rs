@@ -8,25 +8,25 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use rapier3d_f64::dynamics::{
-    GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MotorModel, Multibody,
-    MultibodyJoint, MultibodyJointHandle, MultibodyJointSet, RigidBodyBuilder, RigidBodyHandle,
-    RigidBodySet,
+    JointAxesMask, JointAxis, MotorModel, Multibody, MultibodyJoint, MultibodyJointHandle,
+    MultibodyJointSet, RigidBodyHandle, RigidBodySet,
 };
-use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, ColliderSet, NarrowPhase};
-use rapier3d_f64::math::{Pose, Rotation, Vector};
-use robot_model::urdf_rs::{self, Geometry, JointType};
-use robot_model::{JointKind, LinkId, RobotModel};
+use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
+use rapier3d_f64::math::{Pose, Vector};
+use robot_model::urdf_rs;
+use robot_model::{LinkId, RobotModel};
 
+use crate::arm_attach::{finish_multibody, insert_colliders, insert_joints};
+use crate::arm_build::{body_masses, insert_bodies, walk_chain, Layout};
 use crate::contacts::collect_contacts;
-use crate::convert::{
-    pose_from_na, pose_from_urdf, pose_to_na, rotation_from_na, vector_from_na, vector_to_na,
-};
+use crate::convert::{pose_to_na, vector_to_na};
 use crate::environment::{check_len, check_state, fit};
+use crate::mesh::MeshCollision;
 use crate::plugin::ArmController;
 use crate::shapes::check_friction;
-use crate::{Actuation, Command, Contact, ContactBody, Shape, SimError};
+use crate::{Actuation, Command, Contact, ContactBody, SimError};
 
 /// How the arm is built into a rapier scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,9 +45,13 @@ pub struct ArmOptions {
     /// inertia (a 1e-3 kg·m² wrist settles in 1e-8 s, a 1 kg·m² shoulder in 1e-5 s), so the
     /// servo behaves as ideal velocity tracking limited only by the effort limit.
     pub velocity_gain: f64,
-    /// Skip `<collision>` meshes instead of rejecting the URDF (default `false`). Only
-    /// primitive geometry (box, cylinder, sphere, capsule) is supported.
+    /// Skip `<collision>` meshes instead of loading them (default `false`).
     pub skip_mesh_collisions: bool,
+    /// How collision meshes become shapes (default: the convex hull). Mesh filenames are
+    /// resolved with [`robot_model::resolve_uri`] (absolute paths, `file://`, and `package://`
+    /// through `ROS_PACKAGE_PATH`); call [`robot_model::UrdfSource::resolve_collision_meshes`]
+    /// first for the full search path.
+    pub mesh_collision: MeshCollision,
 }
 
 impl Default for ArmOptions {
@@ -58,6 +62,7 @@ impl Default for ArmOptions {
             link_friction: crate::shapes::DEFAULT_FRICTION,
             velocity_gain: 1e5,
             skip_mesh_collisions: false,
+            mesh_collision: MeshCollision::ConvexHull,
         }
     }
 }
@@ -71,21 +76,21 @@ enum Mode {
 
 /// One actuated joint, resolved once at insertion.
 #[derive(Debug, Clone, Copy)]
-struct JointMap {
-    handle: MultibodyJointHandle,
+pub(crate) struct JointMap {
+    pub(crate) handle: MultibodyJointHandle,
     /// Link index inside the multibody (validated against `child` on every access).
-    link_id: usize,
-    parent: RigidBodyHandle,
-    parent_is_root: bool,
-    child: RigidBodyHandle,
+    pub(crate) link_id: usize,
+    pub(crate) parent: RigidBodyHandle,
+    pub(crate) parent_is_root: bool,
+    pub(crate) child: RigidBodyHandle,
     /// Joint axis in the child body frame (unit).
-    axis_in_child: Vector,
-    rotational: bool,
+    pub(crate) axis_in_child: Vector,
+    pub(crate) rotational: bool,
     /// `coords()` index: 3 (AngX) for rotational joints, 0 (LinX) for prismatic.
-    coord: usize,
-    rapier_axis: JointAxis,
-    effort: f64,
-    velocity: f64,
+    pub(crate) coord: usize,
+    pub(crate) rapier_axis: JointAxis,
+    pub(crate) effort: f64,
+    pub(crate) velocity: f64,
 }
 
 /// Handles of an arm inserted into a rapier scene, with everything needed to map between the
@@ -112,118 +117,16 @@ pub struct ArmHandles {
     qd: DVector<f64>,
 }
 
-/// Mass, first moment and inertia about the body origin, accumulated over the links of a body.
-#[derive(Debug, Clone, Copy)]
-struct MassAcc {
-    mass: f64,
-    first_moment: Vector3<f64>,
-    inertia_about_origin: Matrix3<f64>,
-}
-
-impl MassAcc {
-    fn new() -> Self {
-        MassAcc {
-            mass: 0.0,
-            first_moment: Vector3::zeros(),
-            inertia_about_origin: Matrix3::zeros(),
-        }
-    }
-
-    /// Adds a piece of `mass` at `com` with inertia `inertia_about_com` (body axes).
-    fn add(&mut self, mass: f64, com: Vector3<f64>, inertia_about_com: Matrix3<f64>) {
-        self.mass += mass;
-        self.first_moment += com * mass;
-        self.inertia_about_origin += inertia_about_com
-            + (Matrix3::identity() * com.dot(&com) - com * com.transpose()) * mass;
-    }
-
-    /// Rapier mass properties: principal axes from nalgebra's (accurate) symmetric
-    /// eigen-decomposition rather than parry's closed-form 3×3 solver.
-    fn to_mass_properties(self) -> MassProperties {
-        if self.mass <= 0.0 {
-            return MassProperties::default();
-        }
-        let com = self.first_moment / self.mass;
-        let mut i = self.inertia_about_origin
-            - (Matrix3::identity() * com.dot(&com) - com * com.transpose()) * self.mass;
-        i = (i + i.transpose()) * 0.5;
-        let eig = i.symmetric_eigen();
-        let mut v = eig.eigenvectors;
-        if v.determinant() < 0.0 {
-            v.set_column(2, &(-v.column(2)));
-        }
-        let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(v));
-        let principal = eig.eigenvalues.map(|e| e.max(0.0));
-        MassProperties::with_principal_inertia_frame(
-            vector_from_na(&com),
-            self.mass,
-            vector_from_na(&principal),
-            rotation_from_na(&r),
-        )
-    }
-}
-
-/// A joint as read from the URDF: frames for rapier's generic joint.
-struct JointFrames {
-    parent_body: usize,
-    /// Joint frame in the parent body: `body_from_parent_link · origin · R_a`, where `R_a` takes
-    /// rapier's joint x axis to the URDF axis.
-    frame1: Pose,
-    /// Joint frame in the child body: `R_a` (the child body frame is the child link frame).
-    frame2: Pose,
-    axis: Vector,
-    kind: JointKind,
-}
-
-fn unsupported(element: String, message: impl Into<String>) -> SimError {
-    SimError::Unsupported {
-        element,
-        message: message.into(),
-    }
-}
-
-/// URDF collision geometry → our [`Shape`] (`None` for a mesh).
-fn urdf_shape(g: &Geometry) -> Option<Shape> {
-    match g {
-        Geometry::Box { size } => Some(Shape::Box {
-            half_extents: Vector3::new(size.0[0], size.0[1], size.0[2]) * 0.5,
-        }),
-        Geometry::Cylinder { radius, length } => Some(Shape::Cylinder {
-            radius: *radius,
-            half_height: length * 0.5,
-        }),
-        Geometry::Capsule { radius, length } => Some(Shape::Capsule {
-            radius: *radius,
-            half_height: length * 0.5,
-        }),
-        Geometry::Sphere { radius } => Some(Shape::Sphere { radius: *radius }),
-        Geometry::Mesh { .. } => None,
-    }
-}
-
-fn has_inertial(i: &urdf_rs::Inertial) -> bool {
-    let t = &i.inertia;
-    i.mass.value != 0.0
-        || [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz]
-            .iter()
-            .any(|&v| v != 0.0)
-}
-
-fn finite_limit(v: f64) -> f64 {
-    if v.is_finite() {
-        v
-    } else {
-        f64::MAX
-    }
-}
-
 impl ArmHandles {
     /// Builds the arm of `model` from the same parsed `robot` and inserts it into the caller's
     /// sets.
     ///
     /// - One rapier body per model body: the root link (a **fixed** body at
     ///   `options.world_from_root`) and the child link of each actuated joint; links attached by
-    ///   fixed joints are merged into their body, exactly as the model does.
+    ///   fixed joints are merged into their body, exactly as the model does. Links off the
+    ///   chain are welded the same way, their joints displaced by the model's lock values
+    ///   ([`RobotModel::locked_joints`]), with their inertia and colliders (a gripper touches
+    ///   things; its contacts are reported on the chain link of its body).
     /// - Joint frames, inertials and collision geometry come from the URDF (`robot`), composed
     ///   here with rapier's f64 math, so the rapier arm is an independent rendering of the URDF
     ///   that tests compare against the model. `<inertial><origin rpy>` is honoured
@@ -232,8 +135,11 @@ impl ArmHandles {
     ///   URDF axis; prismatic free along it. Damping and dry friction from `<dynamics>` (rapier's
     ///   default damping of 0.1 is replaced), armature 0, self-contacts off, bodies never sleep.
     ///
-    /// Errors if the URDF and the model disagree, or on anything unsupported (mesh collisions
-    /// unless `skip_mesh_collisions`, floating/planar joints on the chain).
+    /// - Collision meshes become convex hulls (or triangle meshes, [`ArmOptions::mesh_collision`]).
+    ///
+    /// Steps: walk the chain, masses, bodies, colliders, joints, finish (`arm_build`).
+    /// Errors if the URDF and the model disagree, or on anything unsupported (a mesh that
+    /// cannot be found or read, floating/planar joints on the chain).
     pub fn insert(
         robot: &urdf_rs::Robot,
         model: &RobotModel,
@@ -250,275 +156,27 @@ impl ArmHandles {
         }
         let link_friction = check_friction("arm link", options.link_friction)?;
         let n = model.dof();
-        let links = model.links();
-        let urdf_links: HashMap<&str, &urdf_rs::Link> =
-            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-        let joint_by_child: HashMap<&str, &urdf_rs::Joint> = robot
-            .joints
-            .iter()
-            .map(|j| (j.child.link.as_str(), j))
-            .collect();
-        let link_el = |name: &str| format!("link \"{name}\"");
-        let joint_el = |name: &str| format!("joint \"{name}\"");
-
-        // walk the chain: which body each link is on, and the link pose in that body
-        let mut link_body: Vec<usize> = vec![0];
-        let mut link_pose: Vec<Pose> = vec![Pose::IDENTITY];
-        let mut frames: Vec<JointFrames> = Vec::with_capacity(n);
-        for k in 1..links.len() {
-            let name = links[k].name.as_str();
-            let uj = joint_by_child
-                .get(name)
-                .ok_or_else(|| unsupported(link_el(name), "no parent joint in the URDF"))?;
-            let prev = links[k - 1].name.as_str();
-            if uj.parent.link != prev {
-                return Err(unsupported(
-                    joint_el(&uj.name),
-                    format!(
-                        "parent is \"{}\" but the model's chain has \"{prev}\" there",
-                        uj.parent.link
-                    ),
-                ));
-            }
-            let origin = pose_from_urdf(&uj.origin);
-            let (parent_body, parent_pose) = (link_body[k - 1], link_pose[k - 1]);
-            match &uj.joint_type {
-                JointType::Fixed => {
-                    link_body.push(parent_body);
-                    link_pose.push(parent_pose * origin);
-                }
-                JointType::Revolute | JointType::Continuous | JointType::Prismatic => {
-                    let i = frames.len();
-                    let mj = model.joints().get(i).ok_or_else(|| {
-                        unsupported(joint_el(&uj.name), "more actuated joints than the model")
-                    })?;
-                    if mj.name != uj.name {
-                        return Err(unsupported(
-                            joint_el(&uj.name),
-                            format!("the model's joint {i} is \"{}\"", mj.name),
-                        ));
-                    }
-                    let [ax, ay, az] = uj.axis.xyz.0;
-                    let axis = Vector::new(ax, ay, az);
-                    if !(axis.is_finite() && axis.length() > 1e-9) {
-                        return Err(unsupported(joint_el(&uj.name), "zero or non-finite <axis>"));
-                    }
-                    let axis = axis.normalize();
-                    let r_a = Pose::from_rotation(Rotation::from_rotation_arc(Vector::X, axis));
-                    frames.push(JointFrames {
-                        parent_body,
-                        frame1: parent_pose * origin * r_a,
-                        frame2: r_a,
-                        axis,
-                        kind: mj.kind,
-                    });
-                    link_body.push(i + 1);
-                    link_pose.push(Pose::IDENTITY);
-                }
-                other => {
-                    return Err(unsupported(
-                        joint_el(&uj.name),
-                        format!("joint type {other:?} is not supported on the chain"),
-                    ))
-                }
-            }
-            let model_body = links[k].body.map(|b| b.index() + 1).unwrap_or(0);
-            if model_body != link_body[k] {
-                return Err(unsupported(
-                    link_el(name),
-                    "the model attaches this link to another body than the URDF does",
-                ));
-            }
-        }
-        if frames.len() != n {
-            return Err(unsupported(
-                format!("robot \"{}\"", robot.name),
-                format!(
-                    "{} actuated joints on the chain, the model has {n}",
-                    frames.len()
-                ),
-            ));
-        }
-
-        // mass properties per body, from each link's <inertial> (rotation honoured)
-        let mut mass = vec![MassAcc::new(); n + 1];
-        for (k, link) in links.iter().enumerate() {
-            let ul = urdf_links
-                .get(link.name.as_str())
-                .ok_or_else(|| unsupported(link_el(&link.name), "not in the URDF"))?;
-            let b = link_body[k];
-            if b == 0 || !has_inertial(&ul.inertial) {
-                continue;
-            }
-            let body_from_inertial =
-                pose_to_na(&(link_pose[k] * pose_from_urdf(&ul.inertial.origin)));
-            let t = &ul.inertial.inertia;
-            let i = Matrix3::new(
-                t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-            );
-            let r = body_from_inertial.rotation.to_rotation_matrix();
-            mass[b].add(
-                ul.inertial.mass.value,
-                body_from_inertial.translation.vector,
-                r.matrix() * i * r.matrix().transpose(),
-            );
-        }
-
-        // bodies, placed at q = 0
-        let world_from_root = pose_from_na(&options.world_from_root);
-        let mut world_from_body = vec![world_from_root];
-        for f in &frames {
-            let p = world_from_body[f.parent_body] * f.frame1 * f.frame2.inverse();
-            world_from_body.push(p);
-        }
-        let root = bodies.insert(
-            RigidBodyBuilder::fixed()
-                .pose(world_from_root)
-                .can_sleep(false),
-        );
-        let mut body_handles = vec![root];
-        for (b, pose) in world_from_body.iter().enumerate().skip(1) {
-            body_handles.push(
-                bodies.insert(
-                    RigidBodyBuilder::dynamic()
-                        .pose(*pose)
-                        .can_sleep(false)
-                        .additional_mass_properties(mass[b].to_mass_properties()),
-                ),
-            );
-        }
-
-        // colliders from <collision>, tagged with their link
-        let mut arm_colliders = Vec::new();
-        let mut collider_links = HashMap::new();
-        for (k, link) in links.iter().enumerate() {
-            let Some(ul) = urdf_links.get(link.name.as_str()) else {
-                continue;
-            };
-            let link_id = model
-                .link_id(&link.name)
-                .ok_or_else(|| unsupported(link_el(&link.name), "not in the model"))?;
-            for col in &ul.collision {
-                let Some(shape) = urdf_shape(&col.geometry) else {
-                    if options.skip_mesh_collisions {
-                        continue;
-                    }
-                    return Err(unsupported(
-                        link_el(&link.name),
-                        "mesh collision geometry is not supported (set skip_mesh_collisions)",
-                    ));
-                };
-                let (shape, shape_fix) = shape
-                    .to_rapier("link collision")
-                    .map_err(|e| unsupported(link_el(&link.name), e.to_string()))?;
-                let pose = link_pose[k] * pose_from_urdf(&col.origin) * shape_fix;
-                let co = ColliderBuilder::new(shape)
-                    .position(pose)
-                    .density(0.0)
-                    .friction(link_friction)
-                    .build();
-                let h = colliders.insert_with_parent(co, body_handles[link_body[k]], bodies);
-                arm_colliders.push((h, link_id));
-                collider_links.insert(h, link_id);
-            }
-        }
-
-        // multibody joints, root to tip
-        let mut joints = Vec::with_capacity(n);
-        for (i, f) in frames.iter().enumerate() {
-            let mj = &model.joints()[i];
-            let rotational = f.kind.is_rotational();
-            let (locked, rapier_axis, coord) = if rotational {
-                (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX, 3)
-            } else {
-                (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX, 0)
-            };
-            let mut jb = GenericJointBuilder::new(locked)
-                .local_frame1(f.frame1)
-                .local_frame2(f.frame2)
-                .contacts_enabled(false);
-            if options.joint_limits && f.kind != JointKind::Continuous {
-                jb = jb.limits(rapier_axis, [mj.limits.lower, mj.limits.upper]);
-            }
-            let parent = body_handles[f.parent_body];
-            let child = body_handles[i + 1];
-            let handle = multibody_joints
-                .insert(parent, child, jb.build(), true)
-                .ok_or_else(|| {
-                    unsupported(joint_el(&mj.name), "rapier refused the multibody joint")
-                })?;
-            joints.push(JointMap {
-                handle,
-                link_id: 0,
-                parent,
-                parent_is_root: f.parent_body == 0,
-                child,
-                axis_in_child: f.axis,
-                rotational,
-                coord,
-                rapier_axis,
-                effort: finite_limit(mj.limits.effort),
-                velocity: mj.limits.velocity,
-            });
-        }
-
-        // mass properties land on the bodies, then FK collapses the fixed root (12 → n DoFs)
-        for h in &body_handles[1..] {
-            if let Some(rb) = bodies.get_mut(*h) {
-                rb.recompute_mass_properties_from_colliders(colliders);
-            }
-        }
-        let first = joints
-            .first()
-            .map(|j| j.handle)
-            .ok_or_else(|| unsupported(format!("robot \"{}\"", robot.name), "no actuated joint"))?;
-        for j in joints.iter_mut() {
-            let (_, link_id) = multibody_joints
-                .get(j.handle)
-                .ok_or(SimError::MissingHandle {
-                    what: "multibody joint",
-                })?;
-            j.link_id = link_id;
-        }
-        let mb =
-            multibody_joints
-                .get_mut(first)
-                .map(|(mb, _)| mb)
-                .ok_or(SimError::MissingHandle {
-                    what: "multibody joint",
-                })?;
-        mb.set_self_contacts_enabled(false);
-        mb.forward_kinematics(bodies, true);
-        if mb.ndofs() != n {
-            return Err(unsupported(
-                format!("robot \"{}\"", robot.name),
-                format!(
-                    "the multibody has {} DoFs after FK, expected {n}",
-                    mb.ndofs()
-                ),
-            ));
-        }
-        mb.armature_mut().fill(0.0);
-        mb.damping_mut().fill(0.0);
-        mb.frictions_mut().fill(0.0);
-        for (i, j) in joints.iter().enumerate() {
-            let link = mb.link(j.link_id).ok_or(SimError::MissingHandle {
-                what: "multibody link",
-            })?;
-            if link.joint().ndofs() != 1 {
-                return Err(unsupported(
-                    joint_el(&model.joints()[i].name),
-                    "not a 1-DoF link",
-                ));
-            }
-            let a = link.assembly_id();
-            mb.damping_mut()[a] = model.joints()[i].damping;
-            mb.frictions_mut()[a] = model.joints()[i].friction;
-        }
-        mb.update_rigid_bodies(bodies, true);
-
+        let layout = walk_chain(robot, model)?;
+        let mass = body_masses(robot, model, &layout)?;
+        let body_handles = insert_bodies(&layout, &mass, bodies, options);
+        let (arm_colliders, collider_links) = insert_colliders(
+            robot,
+            model,
+            &layout,
+            &body_handles,
+            (&mut *bodies, &mut *colliders),
+            options,
+            link_friction,
+        )?;
+        let mut joints = insert_joints(model, &layout, &body_handles, multibody_joints, options)?;
+        finish_multibody(robot, model, bodies, colliders, multibody_joints, &body_handles, &mut joints)?;
+        let Layout {
+            link_body,
+            link_pose,
+            ..
+        } = layout;
         Ok(ArmHandles {
-            root,
+            root: body_handles[0],
             bodies: body_handles,
             joints,
             links: link_body.into_iter().zip(link_pose).collect(),
@@ -966,3 +624,4 @@ impl ArmHandles {
         Ok(())
     }
 }
+

@@ -27,12 +27,15 @@
 #![warn(missing_docs)]
 
 mod arm;
+mod arm_attach;
+mod arm_build;
 mod contacts;
 pub mod convert;
 mod environment;
 mod error;
 mod ftz;
 mod ideal;
+mod mesh;
 mod plugin;
 mod rapier_env;
 mod shapes;
@@ -42,6 +45,7 @@ pub use environment::{Actuation, Command, Contact, ContactBody, Environment, Ste
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
+pub use mesh::{mesh_shape, MeshCollision};
 pub use plugin::{ArmController, CommandKind, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
 pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};

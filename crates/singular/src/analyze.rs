@@ -9,7 +9,7 @@ use kinematics::{
     coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData, KinematicsData,
 };
 use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
+use robot_model::RobotModel;
 use serde_json::{json, Value};
 use singularity::{
     adjugate_from_svd, analyze, AnalysisParams, Factor, Region, SingularityData, SingularityKind,
@@ -25,6 +25,8 @@ pub struct AnalyzeArgs {
     /// Tip link (default: the end of the single chain).
     #[arg(long)]
     pub tip: Option<String>,
+    #[command(flatten)]
+    pub flags: crate::robot_args::RobotFlags,
     /// Joint positions, comma separated, radians (or metres for prismatic joints).
     #[arg(long, allow_hyphen_values = true)]
     pub q: String,
@@ -67,12 +69,7 @@ fn rows(m: impl Iterator<Item = Vec<f64>>) -> Value {
 
 /// Runs the subcommand.
 pub fn run(args: &AnalyzeArgs) -> Result<ExitCode> {
-    let model = RobotModel::from_file(
-        &args.robot,
-        &ModelOptions {
-            tip: args.tip.clone(),
-        },
-    )?;
+    let model = args.flags.load(&args.robot, args.tip.clone())?;
     let n = model.dof();
     let q = parse_vector("q", &args.q, n)?;
     let qd = match &args.qd {

@@ -3,6 +3,7 @@
 mod analyze;
 mod bench_cmd;
 mod map_cmd;
+mod robot_args;
 mod scenario_cmds;
 mod validate;
 

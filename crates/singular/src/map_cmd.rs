@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use robot_model::{ModelOptions, RobotModel};
 use runner::{write_map, MapMeasure, MapRequest, TaskKind};
 
 use crate::analyze::parse_vector;
@@ -31,6 +30,8 @@ pub struct MapArgs {
     /// Tip link.
     #[arg(long)]
     tip: Option<String>,
+    #[command(flatten)]
+    flags: crate::robot_args::RobotFlags,
     /// Joint on the x axis (1-based).
     #[arg(long, default_value_t = 2)]
     x_joint: usize,
@@ -59,12 +60,7 @@ pub struct MapArgs {
 
 /// Runs the subcommand.
 pub fn run(args: &MapArgs) -> Result<ExitCode> {
-    let model = RobotModel::from_file(
-        &args.robot,
-        &ModelOptions {
-            tip: args.tip.clone(),
-        },
-    )?;
+    let model = args.flags.load(&args.robot, args.tip.clone())?;
     let n = model.dof();
     let base_q = match &args.q {
         Some(t) => parse_vector("q", t, n)?,

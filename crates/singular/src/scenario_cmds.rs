@@ -23,6 +23,8 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 pub struct RunArgs {
     /// Scenario TOML file.
     pub scenario: PathBuf,
+    #[command(flatten)]
+    pub flags: crate::robot_args::RobotFlags,
     /// MCAP output (default: the scenario's recording.path, else out/<scenario>_<controller>.mcap).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -42,6 +44,8 @@ pub struct RunArgs {
 pub struct CompareArgs {
     /// Scenario TOML file.
     pub scenario: PathBuf,
+    #[command(flatten)]
+    pub flags: crate::robot_args::RobotFlags,
     /// Controller labels, comma separated (default: all in the scenario).
     #[arg(long, value_delimiter = ',')]
     pub controllers: Option<Vec<String>>,
@@ -159,7 +163,8 @@ fn finish(scenario: &Scenario, runs: &[(String, &RunOutput)], json: bool) -> Res
 
 /// `singular run`.
 pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
-    let scenario = Scenario::from_file(&args.scenario)?;
+    let mut scenario = Scenario::from_file(&args.scenario)?;
+    args.flags.apply(&mut scenario)?;
     let label = match &args.controller {
         Some(l) => l.clone(),
         None => scenario
@@ -211,7 +216,8 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
 
 /// `singular compare`.
 pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
-    let scenario = Scenario::from_file(&args.scenario)?;
+    let mut scenario = Scenario::from_file(&args.scenario)?;
+    args.flags.apply(&mut scenario)?;
     let labels = args
         .controllers
         .clone()

@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Args;
-use robot_model::{ModelOptions, RobotModel};
 
 /// Arguments of `singular validate`.
 #[derive(Args, Debug)]
@@ -15,6 +14,8 @@ pub struct ValidateArgs {
     /// Tip link for a URDF (default: the end of the single chain).
     #[arg(long)]
     pub tip: Option<String>,
+    #[command(flatten)]
+    pub flags: crate::robot_args::RobotFlags,
 }
 
 /// Runs the subcommand: OK (exit 0) or the one-line error (exit 1).
@@ -22,7 +23,8 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
         "toml" => {
-            let scenario = runner::Scenario::from_file(&args.file)?;
+            let mut scenario = runner::Scenario::from_file(&args.file)?;
+            args.flags.apply(&mut scenario)?;
             // the robot and every controller must build, too
             runner::check_buildable(&scenario)?;
             println!(
@@ -33,18 +35,15 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
             );
         }
         _ => {
-            let model = RobotModel::from_file(
-                &args.file,
-                &ModelOptions {
-                    tip: args.tip.clone(),
-                },
-            )?;
+            let (mut src, model) = args.flags.load_source(&args.file, args.tip.clone())?;
+            let meshes = args.flags.check_meshes(&mut src)?;
             println!(
-                "OK: robot {} with {} joints ({}), tip {}",
+                "OK: robot {} with {} joints ({}), tip {}, {} links welded off the chain, {meshes} collision meshes",
                 model.name(),
                 model.dof(),
                 model.joint_names().collect::<Vec<_>>().join(", "),
-                model.link(model.tip()).name
+                model.link(model.tip()).name,
+                model.welded_links().len()
             );
         }
     }

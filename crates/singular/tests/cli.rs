@@ -43,10 +43,12 @@ fn every_bad_input_is_one_line_naming_file_and_field() {
         let (file, option, expected) = (cols[0], cols[1], cols[2]);
         let path = format!("tests/bad_inputs/{file}");
         let mut args = vec!["validate", path.as_str()];
-        let tip;
-        if let Some(t) = option.strip_prefix("tip=") {
-            tip = t.to_string();
-            args.extend(["--tip", tip.as_str()]);
+        for o in option.split(';') {
+            if let Some(t) = o.strip_prefix("tip=") {
+                args.extend(["--tip", t]);
+            } else if let Some(l) = o.strip_prefix("lock=") {
+                args.extend(["--lock", l]);
+            }
         }
         let o = run(&args);
         let err = stderr(&o);
@@ -62,7 +64,10 @@ fn every_bad_input_is_one_line_naming_file_and_field() {
             1,
             "{file}: not one line: {err}"
         );
-        let named = option.strip_prefix("names=").unwrap_or(file);
+        let named = option
+            .split(';')
+            .find_map(|o| o.strip_prefix("names="))
+            .unwrap_or(file);
         assert!(err.contains(named), "{file}: does not name {named}: {err}");
         assert!(err.contains(expected), "{file}: {err:?} lacks {expected:?}");
         n += 1;

@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<!-- A gripper off the chain (tip "tcp") locked at a value outside its limits. -->
+<robot name="bad">
+  <link name="world"/>
+  <link name="a"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="finger"><inertial><mass value="0.1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="tcp"/>
+  <joint name="j1" type="revolute"><parent link="world"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="finger_joint" type="prismatic"><parent link="a"/><child link="finger"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="1" effort="10"/></joint>
+  <joint name="tcp_joint" type="fixed"><parent link="a"/><child link="tcp"/><origin xyz="0 0 0.1"/></joint>
+</robot>
