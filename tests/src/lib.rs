@@ -95,7 +95,14 @@ pub fn example_robot_data_share(python: &Path) -> Option<PathBuf> {
     }
     let req = workspace_root().join("tests/py/requirements.txt");
     let _ = Command::new(python)
-        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "-r",
+        ])
         .arg(&req)
         .status();
     share_dir(python)
@@ -111,7 +118,10 @@ fn share_dir(python: &Path) -> Option<PathBuf> {
         .ok()?;
     let purelib = String::from_utf8(out.stdout).ok()?;
     let share = Path::new(purelib.trim()).join("cmeel.prefix/share");
-    share.join("example-robot-data/robots").is_dir().then_some(share)
+    share
+        .join("example-robot-data/robots")
+        .is_dir()
+        .then_some(share)
 }
 
 /// A deterministic uniform sample in [0, 1) (64-bit LCG), for reproducible random states.
@@ -141,7 +151,11 @@ pub fn random_vectors(lower: &[f64], upper: &[f64], count: usize, seed: &mut u64
 
 /// Runs `tests/py/pinocchio_check.py` with the JSON `request` and returns its JSON reply;
 /// panics (naming `what`) when the script fails.
-pub fn pinocchio_reference(python: &Path, request: &serde_json::Value, what: &str) -> serde_json::Value {
+pub fn pinocchio_reference(
+    python: &Path,
+    request: &serde_json::Value,
+    what: &str,
+) -> serde_json::Value {
     use std::io::Write;
     use std::process::Stdio;
     let script = workspace_root().join("tests/py/pinocchio_check.py");

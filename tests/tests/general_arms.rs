@@ -16,7 +16,10 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
     };
     let Some(share) = example_robot_data_share(&python) else {
         let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"), "{msg}");
+        assert!(
+            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
+            "{msg}"
+        );
         eprintln!("\n=========\n{msg}\n=========\n");
         return;
     };
@@ -28,7 +31,12 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
     let model = RobotModel::from_file(&urdf, &options).unwrap_or_else(|e| panic!("{e}"));
     let n = model.dof();
     let mut kin = KinematicsData::new(&model);
-    update_kinematics(&model, &mut kin, &DVector::from_column_slice(q0), &DVector::zeros(n));
+    update_kinematics(
+        &model,
+        &mut kin,
+        &DVector::from_column_slice(q0),
+        &DVector::zeros(n),
+    );
     let p = kin.world_from_tip.translation.vector;
     let mut toml = format!(
         "version = 1\nname = \"general_{tip}\"\n[robot]\nurdf = {:?}\ntip = \"{tip}\"\n\
@@ -50,7 +58,11 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
         match r {
             Ok(r) => {
                 assert_eq!(r.summary.nan_count, 0, "{rel}: {label} produced NaN");
-                assert_eq!(r.summary.steps as usize, s.steps(), "{rel}: {label} stopped early");
+                assert_eq!(
+                    r.summary.steps as usize,
+                    s.steps(),
+                    "{rel}: {label} stopped early"
+                );
                 eprintln!(
                     "{rel}: {label}: rms {:.3} mm",
                     r.summary.rms_position_error * 1e3

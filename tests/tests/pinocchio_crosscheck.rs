@@ -36,14 +36,22 @@ fn check(python: &Path, path: &Path, options: &ModelOptions, label: &str, seed: 
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert_eq!(names, model.joint_names().collect::<Vec<_>>(), "{label}: joint order");
+    assert_eq!(
+        names,
+        model.joint_names().collect::<Vec<_>>(),
+        "{label}: joint order"
+    );
     let locked: Vec<&str> = reply["locked"]
         .as_array()
         .unwrap()
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    let mut ours: Vec<&str> = model.locked_joints().iter().map(|l| l.name.as_str()).collect();
+    let mut ours: Vec<&str> = model
+        .locked_joints()
+        .iter()
+        .map(|l| l.name.as_str())
+        .collect();
     let mut theirs = locked.clone();
     ours.sort_unstable();
     theirs.sort_unstable();
@@ -67,14 +75,22 @@ fn check(python: &Path, path: &Path, options: &ModelOptions, label: &str, seed: 
         };
         let r = kin.world_from_tip.rotation.to_rotation_matrix();
         for i in 0..3 {
-            diff("FK position", kin.world_from_tip.translation.vector[i], get(&st["position"], i));
+            diff(
+                "FK position",
+                kin.world_from_tip.translation.vector[i],
+                get(&st["position"], i),
+            );
             for j in 0..3 {
                 diff("FK rotation", r[(i, j)], get2(&st["rotation"], i, j));
             }
         }
         for i in 0..6 {
             for j in 0..n {
-                diff(&format!("J[{i}][{j}]"), kin.jacobian[(i, j)], get2(&st["jacobian"], i, j));
+                diff(
+                    &format!("J[{i}][{j}]"),
+                    kin.jacobian[(i, j)],
+                    get2(&st["jacobian"], i, j),
+                );
             }
             diff(
                 &format!("J̇q̇[{i}]"),
@@ -91,7 +107,11 @@ fn check(python: &Path, path: &Path, options: &ModelOptions, label: &str, seed: 
                 );
             }
             diff(&format!("g[{i}]"), dy.gravity[i], get(&st["gravity"], i));
-            diff(&format!("b[{i}] - g[{i}]"), dy.coriolis[i], get(&st["coriolis"], i));
+            diff(
+                &format!("b[{i}] - g[{i}]"),
+                dy.coriolis[i],
+                get(&st["coriolis"], i),
+            );
         }
     }
     eprintln!(
@@ -123,13 +143,28 @@ fn shipped_robots_agree_with_pinocchio() {
 /// DoF, lock values of joints off the chain).
 const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
     ("ur_description/urdf/ur3_robot.urdf", "tool0", 6, &[]),
-    ("ur_description/urdf/ur3_joint_limited_robot.urdf", "tool0", 6, &[]),
+    (
+        "ur_description/urdf/ur3_joint_limited_robot.urdf",
+        "tool0",
+        6,
+        &[],
+    ),
     ("ur_description/urdf/ur3_gripper.urdf", "tool0", 6, &[]),
     ("ur_description/urdf/ur5_robot.urdf", "tool0", 6, &[]),
-    ("ur_description/urdf/ur5_joint_limited_robot.urdf", "tool0", 6, &[]),
+    (
+        "ur_description/urdf/ur5_joint_limited_robot.urdf",
+        "tool0",
+        6,
+        &[],
+    ),
     ("ur_description/urdf/ur5_gripper.urdf", "tool0", 6, &[]),
     ("ur_description/urdf/ur10_robot.urdf", "tool0", 6, &[]),
-    ("ur_description/urdf/ur10_joint_limited_robot.urdf", "tool0", 6, &[]),
+    (
+        "ur_description/urdf/ur10_joint_limited_robot.urdf",
+        "tool0",
+        6,
+        &[],
+    ),
     ("panda_description/urdf/panda.urdf", "panda_link8", 7, &[]),
     (
         "panda_description/urdf/panda_collision.urdf",
@@ -138,17 +173,57 @@ const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
         &[("panda_finger_joint1", 0.03), ("panda_finger_joint2", 0.01)],
     ),
     ("z1_description/urdf/z1.urdf", "link06", 6, &[]),
-    ("z1_description/urdf/z1.urdf", "link06", 6, &[("jointGripper", -1.0)]),
-    ("talos_data/robots/talos_left_arm.urdf", "arm_left_7_link", 7, &[]),
-    ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector", 6, &[]),
+    (
+        "z1_description/urdf/z1.urdf",
+        "link06",
+        6,
+        &[("jointGripper", -1.0)],
+    ),
+    (
+        "talos_data/robots/talos_left_arm.urdf",
+        "arm_left_7_link",
+        7,
+        &[],
+    ),
+    (
+        "kinova_description/robots/kinova.urdf",
+        "j2s6s200_end_effector",
+        6,
+        &[],
+    ),
     ("xarm_description/urdf/xarm7.urdf", "link_eef", 7, &[]),
     ("so_arm_description/urdf/so100.urdf", "gripper", 5, &[]),
-    ("so_arm_description/urdf/so101.urdf", "gripper_frame_link", 5, &[("gripper", 0.5)]),
-    ("baxter_description/urdf/baxter.urdf", "left_gripper", 7, &[("right_e1", 1.0)]),
-    ("double_pendulum_description/urdf/double_pendulum.urdf", "link2", 2, &[]),
-    ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", "link2", 2, &[]),
+    (
+        "so_arm_description/urdf/so101.urdf",
+        "gripper_frame_link",
+        5,
+        &[("gripper", 0.5)],
+    ),
+    (
+        "baxter_description/urdf/baxter.urdf",
+        "left_gripper",
+        7,
+        &[("right_e1", 1.0)],
+    ),
+    (
+        "double_pendulum_description/urdf/double_pendulum.urdf",
+        "link2",
+        2,
+        &[],
+    ),
+    (
+        "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+        "link2",
+        2,
+        &[],
+    ),
     ("asr_twodof_description/urdf/TwoDofs.urdf", "Tip", 2, &[]),
-    ("finger_edu_description/robots/finger_edu.urdf", "finger_tip_link", 3, &[]),
+    (
+        "finger_edu_description/robots/finger_edu.urdf",
+        "finger_tip_link",
+        3,
+        &[],
+    ),
 ];
 
 #[test]
@@ -159,7 +234,10 @@ fn published_arms_agree_with_pinocchio_reduced_models() {
     };
     let Some(share) = example_robot_data_share(&python) else {
         let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"), "{msg}");
+        assert!(
+            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
+            "{msg}"
+        );
         eprintln!("\n=========\n{msg}\n=========\n");
         return;
     };

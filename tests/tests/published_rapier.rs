@@ -17,7 +17,10 @@ fn share() -> Option<PathBuf> {
     let found = example_robot_data_share(&python);
     if found.is_none() {
         let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"), "{msg}");
+        assert!(
+            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
+            "{msg}"
+        );
         eprintln!("\n=========\n{msg}\n=========\n");
     }
     found
@@ -47,9 +50,17 @@ const ARMS: &[(&str, &str, &[(&str, f64)])] = &[
         "panda_link8",
         &[("panda_finger_joint1", 0.03), ("panda_finger_joint2", 0.01)],
     ),
-    ("z1_description/urdf/z1.urdf", "link06", &[("jointGripper", -0.5)]),
+    (
+        "z1_description/urdf/z1.urdf",
+        "link06",
+        &[("jointGripper", -0.5)],
+    ),
     ("xarm_description/urdf/xarm7.urdf", "link_eef", &[]),
-    ("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector", &[]),
+    (
+        "kinova_description/robots/kinova.urdf",
+        "j2s6s200_end_effector",
+        &[],
+    ),
 ];
 
 #[test]
@@ -106,7 +117,12 @@ fn the_welded_panda_hand_touches_a_box_below_it() {
     let Some(share) = share() else {
         return;
     };
-    let (src, model) = load(&share, "panda_description/urdf/panda.urdf", "panda_link8", &[]);
+    let (src, model) = load(
+        &share,
+        "panda_description/urdf/panda.urdf",
+        "panda_link8",
+        &[],
+    );
     let n = model.dof();
     let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
     // hand pointing down above the floor of a box; gravity pulls the unpowered arm onto it

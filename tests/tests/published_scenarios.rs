@@ -16,7 +16,10 @@ fn share() -> Option<PathBuf> {
     let found = example_robot_data_share(&python);
     if found.is_none() {
         let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"), "{msg}");
+        assert!(
+            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
+            "{msg}"
+        );
         eprintln!("\n=========\n{msg}\n=========\n");
     }
     found
@@ -35,8 +38,13 @@ fn run_published(file: &str) -> Vec<(String, f64, usize)> {
     let mut runs = Vec::new();
     let mut figures = Vec::new();
     for (label, r) in &out.runs {
-        let r = r.as_ref().unwrap_or_else(|e| panic!("{file}: {label}: {e}"));
-        assert_eq!(r.summary.nan_count, 0, "{file}: {label} produced non-finite values");
+        let r = r
+            .as_ref()
+            .unwrap_or_else(|e| panic!("{file}: {label}: {e}"));
+        assert_eq!(
+            r.summary.nan_count, 0,
+            "{file}: {label} produced non-finite values"
+        );
         assert_eq!(
             r.summary.steps as usize,
             s.steps(),
@@ -68,7 +76,10 @@ fn ur5_elbow() {
 #[test]
 fn ur5_press_table_touches_the_table_through_its_meshes() {
     for (label, _, in_contact) in run_published("ur5_press_table.toml") {
-        assert!(in_contact > 500, "{label}: only {in_contact} steps in contact with the table");
+        assert!(
+            in_contact > 500,
+            "{label}: only {in_contact} steps in contact with the table"
+        );
     }
 }
 
@@ -94,7 +105,10 @@ fn every_published_scenario_is_tested() {
     for entry in std::fs::read_dir(workspace_root().join("scenarios/published")).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().to_string();
         if name.ends_with(".toml") {
-            assert!(tested.contains(&name.as_str()), "scenario {name} has no test");
+            assert!(
+                tested.contains(&name.as_str()),
+                "scenario {name} has no test"
+            );
         }
     }
 }

@@ -69,4 +69,3 @@ pub(crate) fn limits_of(
         effort: l.effort,
     })
 }
-

@@ -84,9 +84,7 @@ pub fn resolve_uri(
     if let Some(rest) = uri.strip_prefix("package://") {
         let (name, rest) = rest.split_once('/').unwrap_or((rest, ""));
         if name.is_empty() || rest.is_empty() {
-            return Err(format!(
-                "\"{uri}\" is not of the form package://name/path"
-            ));
+            return Err(format!("\"{uri}\" is not of the form package://name/path"));
         }
         let mut candidates = Vec::new();
         if let Some(b) = &base {
@@ -151,7 +149,8 @@ impl UrdfSource {
         }
         let n = resolved.len();
         for (li, ci, found) in resolved {
-            if let Geometry::Mesh { filename, .. } = &mut self.robot.links[li].collision[ci].geometry
+            if let Geometry::Mesh { filename, .. } =
+                &mut self.robot.links[li].collision[ci].geometry
             {
                 *filename = found.display().to_string();
             }

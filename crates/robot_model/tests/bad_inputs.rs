@@ -27,7 +27,8 @@ fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
             } else if let Some(list) = o.strip_prefix("lock=") {
                 for kv in list.split(',') {
                     let (k, v) = kv.split_once('=').expect("lock=joint=value");
-                    opts.lock.push((k.to_string(), v.parse().expect("lock value")));
+                    opts.lock
+                        .push((k.to_string(), v.parse().expect("lock value")));
                 }
             }
             simulator_only |= o == "sim";

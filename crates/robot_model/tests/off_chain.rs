@@ -53,13 +53,20 @@ fn off_chain_bodies_weigh_on_the_chain_body_at_the_lock_configuration() {
     assert!((b.mass - 1.6).abs() < 1e-15, "mass {}", b.mass);
     // first moment: 1·0.1 + 0.5·0.2 + 0.1·0.25 along z
     let com_z = (0.1 + 0.5 * 0.2 + 0.1 * 0.25) / 1.6;
-    assert!((b.com - Vector3::new(0.0, 0.0, com_z)).norm() < 1e-15, "com {:?}", b.com);
+    assert!(
+        (b.com - Vector3::new(0.0, 0.0, com_z)).norm() < 1e-15,
+        "com {:?}",
+        b.com
+    );
 
     // opening the finger by 0.02 m moves 0.6 kg along y
     let open = load(&[("finger_joint", 0.02)]);
     let c = open.bodies()[0].com;
     assert!((c.y - 0.6 * 0.02 / 1.6).abs() < 1e-15, "com {c:?}");
-    assert_eq!(open.welded_links()[1].body_from_link.translation.vector.y, 0.02);
+    assert_eq!(
+        open.welded_links()[1].body_from_link.translation.vector.y,
+        0.02
+    );
     // the lock changes the inertia about the centre of mass, too
     let di = (open.bodies()[0].inertia_about_com - b.inertia_about_com).norm();
     assert!(di > 1e-5, "inertia unchanged by the lock ({di})");
@@ -78,7 +85,10 @@ fn massless_frame_links_are_accepted_on_the_chain_and_at_the_tip() {
 fn locks_that_cannot_apply_are_errors_naming_the_joint() {
     for (lock, expected) in [
         (("j1", 0.1), "joint \"j1\": lock: the joint is on the chain"),
-        (("tip_joint", 0.1), "only revolute, continuous and prismatic"),
+        (
+            ("tip_joint", 0.1),
+            "only revolute, continuous and prismatic",
+        ),
         (("finger_joint", 0.5), "outside the limits [0, 0.04]"),
         (("finger_joint", f64::NAN), "not finite"),
         (("nowhere", 0.0), "lock: no joint named \"nowhere\""),
@@ -105,7 +115,11 @@ fn temp_tree(name: &str) -> PathBuf {
     std::fs::create_dir_all(root.join("my_robot/meshes")).unwrap();
     std::fs::create_dir_all(root.join("elsewhere/other_pkg/meshes")).unwrap();
     std::fs::write(root.join("my_robot/meshes/a.stl"), "solid a\nendsolid a\n").unwrap();
-    std::fs::write(root.join("elsewhere/other_pkg/meshes/b.stl"), "solid b\nendsolid b\n").unwrap();
+    std::fs::write(
+        root.join("elsewhere/other_pkg/meshes/b.stl"),
+        "solid b\nendsolid b\n",
+    )
+    .unwrap();
     root
 }
 
@@ -157,7 +171,11 @@ fn collision_meshes_are_resolved_in_the_parse_and_left_alone_in_the_text() {
     );
     std::fs::write(&urdf, &text).unwrap();
     let mut src = UrdfSource::from_file(&urdf).unwrap();
-    assert_eq!(src.resolve_collision_meshes(&PackagePath::default()).unwrap(), 1);
+    assert_eq!(
+        src.resolve_collision_meshes(&PackagePath::default())
+            .unwrap(),
+        1
+    );
     let finger = src.robot.links.iter().find(|l| l.name == "finger").unwrap();
     match &finger.collision[0].geometry {
         robot_model::urdf_rs::Geometry::Mesh { filename, .. } => {

@@ -28,8 +28,7 @@ pub use run::{
 };
 pub use scenario::{
     Engine, Expectations, MeshCollisionSpec, ObstacleSpec, RecordingSpec, RobotSpec, Scenario,
-    ShapeSpec, SimSpec,
-    TaskKind, SCENARIO_VERSION,
+    ShapeSpec, SimSpec, TaskKind, SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 

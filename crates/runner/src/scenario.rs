@@ -451,7 +451,13 @@ impl Scenario {
             self.robot
                 .package_path
                 .iter()
-                .map(|p| if p.is_absolute() { p.clone() } else { dir.join(p) })
+                .map(|p| {
+                    if p.is_absolute() {
+                        p.clone()
+                    } else {
+                        dir.join(p)
+                    }
+                })
                 .collect(),
         )
     }

@@ -169,7 +169,15 @@ impl ArmHandles {
             link_friction,
         )?;
         let mut joints = insert_joints(model, &layout, &body_handles, multibody_joints, options)?;
-        finish_multibody(robot, model, bodies, colliders, multibody_joints, &body_handles, &mut joints)?;
+        finish_multibody(
+            robot,
+            model,
+            bodies,
+            colliders,
+            multibody_joints,
+            &body_handles,
+            &mut joints,
+        )?;
         let Layout {
             link_body,
             link_pose,
@@ -624,4 +632,3 @@ impl ArmHandles {
         Ok(())
     }
 }
-

@@ -5,8 +5,7 @@ use std::collections::HashMap;
 
 use nalgebra::Vector3;
 use rapier3d_f64::dynamics::{
-    GenericJointBuilder, JointAxesMask, JointAxis, MultibodyJointSet, RigidBodyHandle,
-    RigidBodySet,
+    GenericJointBuilder, JointAxesMask, JointAxis, MultibodyJointSet, RigidBodyHandle, RigidBodySet,
 };
 use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, ColliderSet, SharedShape};
 use rapier3d_f64::math::Pose;
@@ -39,7 +38,10 @@ fn urdf_shape(g: &Geometry) -> Option<Shape> {
 }
 
 /// The arm's colliders and the link each reports its contacts on.
-pub(crate) type ArmColliders = (Vec<(ColliderHandle, LinkId)>, HashMap<ColliderHandle, LinkId>);
+pub(crate) type ArmColliders = (
+    Vec<(ColliderHandle, LinkId)>,
+    HashMap<ColliderHandle, LinkId>,
+);
 
 /// Step 3: colliders from `<collision>` (primitives and meshes), density 0, on the body of
 /// their link. A welded link's contacts are reported on the chain link whose frame is its
@@ -81,7 +83,10 @@ pub(crate) fn insert_colliders(
                         Some(s) => s.clone(),
                         None => {
                             let mesh_err = |m: String| {
-                                unsupported(link_el(name), format!("collision mesh \"{filename}\": {m}"))
+                                unsupported(
+                                    link_el(name),
+                                    format!("collision mesh \"{filename}\": {m}"),
+                                )
                             };
                             let path = robot_model::resolve_uri(filename, None, &no_search)
                                 .map_err(mesh_err)?;

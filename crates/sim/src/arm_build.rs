@@ -320,4 +320,3 @@ pub(crate) fn insert_bodies(
     }
     handles
 }
-

@@ -22,7 +22,11 @@ pub enum MeshCollision {
 ///
 /// Every sub-mesh of the file is merged. Vertices are scaled component-wise by `scale`; a
 /// mesh with no triangles, or whose hull is degenerate (flat), is an error.
-pub fn mesh_shape(path: &Path, scale: [f64; 3], mode: MeshCollision) -> Result<SharedShape, String> {
+pub fn mesh_shape(
+    path: &Path,
+    scale: [f64; 3],
+    mode: MeshCollision,
+) -> Result<SharedShape, String> {
     if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
         return Err(format!(
             "scale {scale:?} must be three finite non-zero numbers"
@@ -49,7 +53,11 @@ pub fn mesh_shape(path: &Path, scale: [f64; 3], mode: MeshCollision) -> Result<S
                 f64::from(v[2]) * scale[2],
             )
         }));
-        indices.extend(m.faces.iter().map(|f| [f[0] + offset, f[1] + offset, f[2] + offset]));
+        indices.extend(
+            m.faces
+                .iter()
+                .map(|f| [f[0] + offset, f[1] + offset, f[2] + offset]),
+        );
     }
     if indices.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
         return Err(format!(
@@ -59,7 +67,10 @@ pub fn mesh_shape(path: &Path, scale: [f64; 3], mode: MeshCollision) -> Result<S
     }
     let n = vertices.len();
     if indices.iter().flatten().any(|&i| i as usize >= n) {
-        return Err(format!("{}: a face indexes a missing vertex", path.display()));
+        return Err(format!(
+            "{}: a face indexes a missing vertex",
+            path.display()
+        ));
     }
     match mode {
         MeshCollision::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {

@@ -60,7 +60,11 @@ impl RobotFlags {
     }
 
     /// [`RobotFlags::load`], also returning the parsed URDF.
-    pub fn load_source(&self, robot: &Path, tip: Option<String>) -> Result<(UrdfSource, RobotModel)> {
+    pub fn load_source(
+        &self,
+        robot: &Path,
+        tip: Option<String>,
+    ) -> Result<(UrdfSource, RobotModel)> {
         let uri = robot.to_string_lossy();
         let path = if uri.starts_with("package://") {
             resolve_uri(&uri, None, &PackagePath::new(self.dirs()))
