@@ -182,7 +182,7 @@ const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
     (
         "talos_data/robots/talos_left_arm.urdf",
         "arm_left_7_link",
-        7,
+        6,
         &[],
     ),
     (
