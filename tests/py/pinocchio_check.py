@@ -15,7 +15,7 @@ import pinocchio as pin
 
 req = json.load(sys.stdin)
 full = pin.buildModelFromUrdf(req["urdf"])
-tip_full = full.getFrameId(req["tip"])
+tip_full = full.getFrameId(req["tip"], pin.FrameType.BODY)
 chain = set(full.supports[full.frames[tip_full].parentJoint])
 locks = req.get("lock", {})
 to_lock = [j for j in range(1, full.njoints) if j not in chain]
@@ -32,7 +32,7 @@ if to_lock:
 else:
     model = full
 data = model.createData()
-fid = model.getFrameId(req["tip"])
+fid = model.getFrameId(req["tip"], pin.FrameType.BODY)
 out = {
     "joint_names": [model.names[i] for i in range(1, model.njoints)],
     "locked": [full.names[j] for j in to_lock],

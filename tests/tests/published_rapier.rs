@@ -106,10 +106,13 @@ fn triangle_meshes_load_on_request() {
         return;
     };
     let (src, model) = load(&share, "ur_description/urdf/ur5_robot.urdf", "tool0", &[]);
+    let hulls = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
     let mut options = RapierOptions::default();
     options.arm.mesh_collision = MeshCollision::TriMesh;
     let env = RapierEnv::new(&src.robot, &model, &options).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(env.arm().colliders().len(), 7);
+    // one collider per <collision> mesh of the URDF (8 for the UR5), either way
+    assert_eq!(env.arm().colliders().len(), 8);
+    assert_eq!(hulls.arm().colliders().len(), 8);
 }
 
 #[test]
