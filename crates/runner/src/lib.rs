@@ -30,8 +30,8 @@ pub use run::{
     recording_path, run_one, Prepared, RunOptions, RunOutput,
 };
 pub use scenario::{
-    Engine, Expectations, ObstacleSpec, RecordingSpec, RobotSpec, Scenario, ShapeSpec, SimSpec,
-    SCENARIO_VERSION,
+    Engine, Expectations, MeshCollisionSpec, ObstacleSpec, RecordingSpec, RobotSpec, Scenario,
+    ShapeSpec, SimSpec, SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 

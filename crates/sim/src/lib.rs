@@ -27,6 +27,8 @@
 #![warn(missing_docs)]
 
 mod arm;
+mod arm_attach;
+mod arm_build;
 mod contacts;
 pub mod convert;
 mod environment;
@@ -34,6 +36,7 @@ mod error;
 mod ftz;
 mod ideal;
 mod limit_rows;
+mod mesh;
 mod pair_filter;
 mod plugin;
 mod rapier_env;
@@ -47,6 +50,7 @@ pub use environment::{Actuation, Command, Contact, ContactBody, Environment, Ste
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
+pub use mesh::{mesh_shape, MeshCollision};
 pub use pair_filter::{filter_arm_self_pairs, ARM_GROUP};
 pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
