@@ -81,3 +81,58 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
     eprintln!("\n=========\n{msg}\n=========\n");
     None
 }
+
+/// Case count of a fuzz campaign: `SINGULAR_FUZZ_CASES` when set (the long mode, e.g.
+/// `1000000`), else `default` (the short version CI runs). Panics on an unparsable value, so a
+/// typo cannot silently run the short version.
+pub fn fuzz_cases(default: usize) -> usize {
+    match std::env::var("SINGULAR_FUZZ_CASES") {
+        Ok(v) => v
+            .replace('_', "")
+            .parse()
+            .unwrap_or_else(|_| panic!("SINGULAR_FUZZ_CASES={v:?} is not a count")),
+        Err(_) => default,
+    }
+}
+
+/// Seed of a fuzz campaign: `SINGULAR_FUZZ_SEED` when set, else a fixed default, so CI is
+/// reproducible and a long run can explore another stream.
+pub fn fuzz_seed() -> u64 {
+    match std::env::var("SINGULAR_FUZZ_SEED") {
+        Ok(v) => v
+            .parse()
+            .unwrap_or_else(|_| panic!("SINGULAR_FUZZ_SEED={v:?} is not a u64")),
+        Err(_) => 0x5eed_0017,
+    }
+}
+
+/// SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
+/// 2014): a tiny allocation-free generator for the fuzzers' inner loops.
+#[derive(Debug, Clone)]
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in 0..n (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}

@@ -84,6 +84,14 @@ pub enum ModelError {
         /// The leaf links that could be tips.
         candidates: Vec<String>,
     },
+    /// The file exceeds a size limit ([`crate::MAX_URDF_BYTES`]); refused before it is read.
+    #[error("{source_name}: {message}")]
+    Limit {
+        /// File name.
+        source_name: String,
+        /// Which limit, the value found and the limit.
+        message: String,
+    },
     /// The requested tip link does not exist.
     #[error("{source_name}: unknown tip link \"{tip}\"; links are: {}", known.join(", "))]
     UnknownTip {

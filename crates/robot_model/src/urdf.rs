@@ -10,6 +10,10 @@ use crate::error::{Element, ModelError, Position};
 use crate::model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
 use crate::xml_scan::{self, XmlScan};
 
+/// Largest URDF accepted, in bytes (32 MiB). Hand-written and xacro-generated arm URDFs are
+/// tens of kB; meshes live in their own files. A larger file is refused before it is read.
+pub const MAX_URDF_BYTES: u64 = 32 << 20;
+
 /// Options for [`RobotModel::from_urdf_str`] and friends.
 #[derive(Debug, Clone, Default)]
 pub struct ModelOptions {
@@ -35,16 +39,25 @@ impl UrdfSource {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ModelError> {
         let path = path.as_ref();
         let source_name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        let io = |e: std::io::Error| ModelError::Io {
             source_name: source_name.clone(),
             message: e.to_string(),
-        })?;
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        if let Ok(meta) = file.metadata() {
+            check_size(meta.len(), &source_name)?;
+        }
+        // bounded read: a device or a growing file cannot make us read more than the limit
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::Read::take(file, MAX_URDF_BYTES + 1), &mut text)
+            .map_err(io)?;
         Self::from_str(&text, &source_name)
     }
 
     /// Parses URDF text; `source_name` is used in error messages.
     #[allow(clippy::should_implement_trait)]
     pub fn from_str(text: &str, source_name: &str) -> Result<Self, ModelError> {
+        check_size(text.len() as u64, source_name)?;
         let scan = xml_scan::scan(text).map_err(|(message, pos)| ModelError::Malformed {
             source_name: source_name.to_string(),
             position: Some(pos),
@@ -93,6 +106,18 @@ impl RobotModel {
     ) -> Result<Self, ModelError> {
         compile(robot, source_name, None, options)
     }
+}
+
+fn check_size(bytes: u64, source_name: &str) -> Result<(), ModelError> {
+    if bytes > MAX_URDF_BYTES {
+        return Err(ModelError::Limit {
+            source_name: source_name.to_string(),
+            message: format!(
+                "the file is {bytes} bytes, above the limit of {MAX_URDF_BYTES} bytes (32 MiB)"
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn one_line(s: &str) -> String {
@@ -162,6 +187,17 @@ fn compile(
         position: None,
     };
 
+    if robot.links.len() > xml_scan::MAX_LINKS || robot.joints.len() > xml_scan::MAX_LINKS {
+        return Err(ctx.invalid(
+            robot_el(),
+            format!(
+                "{} links and {} joints: more than the limit of {}",
+                robot.links.len(),
+                robot.joints.len(),
+                xml_scan::MAX_LINKS
+            ),
+        ));
+    }
     // names → indices, duplicates rejected
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {

@@ -9,6 +9,14 @@ use quick_xml::Reader;
 
 use crate::error::Position;
 
+/// Most `<link>` (and most `<joint>`) elements a URDF may have. Arms have tens; a URDF with
+/// thousands is refused instead of building a model whose mass matrix alone would fill memory.
+pub const MAX_LINKS: usize = 1000;
+
+/// Deepest element nesting accepted (URDF needs 5; the limit keeps the parsers' recursion
+/// bounded on hostile input).
+pub const MAX_DEPTH: usize = 64;
+
 /// What the scan found.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct XmlScan {
@@ -30,14 +38,51 @@ pub(crate) fn position_of(text: &str, offset: usize) -> Position {
     Position { line, column }
 }
 
-/// Scans `text`; on malformed XML returns the parser message and position.
+/// [`position_of`] for increasing offsets in linear total time (a scan that restarted the line
+/// count at every element would be quadratic in the file size).
+struct LineCursor {
+    offset: usize,
+    line: usize,
+    line_start: usize,
+}
+
+impl LineCursor {
+    fn at(&mut self, text: &str, offset: usize) -> Position {
+        let offset = offset.min(text.len());
+        if offset < self.offset {
+            return position_of(text, offset);
+        }
+        let bytes = &text.as_bytes()[self.offset..offset];
+        for (i, b) in bytes.iter().enumerate() {
+            if *b == b'\n' {
+                self.line += 1;
+                self.line_start = self.offset + i + 1;
+            }
+        }
+        self.offset = offset;
+        Position {
+            line: self.line,
+            column: offset - self.line_start + 1,
+        }
+    }
+}
+
+/// Scans `text`; on malformed XML returns the parser message and position. Refuses more than
+/// [`MAX_LINKS`] links or joints and elements nested deeper than [`MAX_DEPTH`] before anything
+/// else reads the file.
 pub(crate) fn scan(text: &str) -> Result<XmlScan, (String, Position)> {
     let mut reader = Reader::from_str(text);
+    let mut cursor = LineCursor {
+        offset: 0,
+        line: 1,
+        line_start: 0,
+    };
     let mut out = XmlScan::default();
     // stack of element names, and the enclosing link name
     let mut stack: Vec<Vec<u8>> = Vec::new();
     let mut current_link: Option<String> = None;
     let mut saw_robot = false;
+    let (mut n_links, mut n_joints) = (0usize, 0usize);
     loop {
         let start = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
@@ -54,12 +99,33 @@ pub(crate) fn scan(text: &str) -> Result<XmlScan, (String, Position)> {
                     .flatten()
                     .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()));
                 // first non-whitespace offset of the tag
-                let pos = position_of(text, start + leading_ws(text, start));
+                let mut pos = || cursor.at(text, start + leading_ws(text, start));
                 let depth = stack.len();
+                if depth >= MAX_DEPTH {
+                    return Err((
+                        format!("elements nested deeper than {MAX_DEPTH} levels"),
+                        pos(),
+                    ));
+                }
+                if matches!(tag.as_slice(), b"link" | b"joint") && depth == 1 {
+                    let count = if tag.as_slice() == b"link" {
+                        &mut n_links
+                    } else {
+                        &mut n_joints
+                    };
+                    *count += 1;
+                    if *count > MAX_LINKS {
+                        return Err((
+                            format!("more than {MAX_LINKS} <link> or <joint> elements (the limit)"),
+                            pos(),
+                        ));
+                    }
+                }
                 match tag.as_slice() {
                     b"robot" if depth == 0 => saw_robot = true,
                     b"link" if depth == 1 => {
                         if let Some(n) = &name {
+                            let pos = pos();
                             out.links.insert(n.clone(), pos);
                             out.links_with_inertial.insert(n.clone(), false);
                             if !is_empty {
@@ -69,7 +135,7 @@ pub(crate) fn scan(text: &str) -> Result<XmlScan, (String, Position)> {
                     }
                     b"joint" if depth == 1 => {
                         if let Some(n) = &name {
-                            out.joints.insert(n.clone(), pos);
+                            out.joints.insert(n.clone(), pos());
                         }
                     }
                     b"inertial" if depth == 2 => {

@@ -28,7 +28,8 @@ pub use run::{
 };
 pub use scenario::{
     Engine, Expectations, ObstacleSpec, RecordingSpec, RobotSpec, Scenario, ShapeSpec, SimSpec,
-    TaskKind, SCENARIO_VERSION,
+    TaskKind, MAX_COMPARE_STEPS, MAX_DURATION_S, MAX_OBSTACLES, MAX_SCENARIO_BYTES, MAX_STEPS,
+    SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 

@@ -11,6 +11,23 @@ use crate::RunnerError;
 /// Current scenario format version.
 pub const SCENARIO_VERSION: u32 = 1;
 
+/// Longest simulated duration (s).
+pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// Most control steps of one run: an hour at 1 kHz. A run keeps a trace of about
+/// 66 + 16·n bytes per step (n joints), so this bounds one run's memory to ~0.6 GB at n = 6.
+pub const MAX_STEPS: usize = 3_600_000;
+
+/// Most control steps of one `compare`, summed over its controllers (their traces live
+/// together): five controllers for an hour at 1 kHz, ~2.9 GB of trace at n = 6.
+pub const MAX_COMPARE_STEPS: usize = 18_000_000;
+
+/// Largest scenario file read (1 MiB; shipped ones are a few kB).
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// Most static obstacles (each is a rapier collider and a `/contacts` entry).
+pub const MAX_OBSTACLES: usize = 1000;
+
 /// A whole scenario file.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -256,10 +273,23 @@ fn one_line(s: &str) -> String {
 impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Scenario, RunnerError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RunnerError::Scenario {
+        let err = |message: String| RunnerError::Scenario {
             file: path.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })?;
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        // bounded read: a device or a huge file is refused, never read whole
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut std::io::Read::take(file, MAX_SCENARIO_BYTES + 1),
+            &mut text,
+        )
+        .map_err(|e| err(format!("cannot read: {e}")))?;
+        if text.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(err(format!(
+                "the file is larger than the limit of {MAX_SCENARIO_BYTES} bytes (1 MiB)"
+            )));
+        }
         Self::from_str(&text, path)
     }
 
@@ -322,12 +352,14 @@ impl Scenario {
                 format!("must be a finite number > 0 (got {})", sim.duration),
             ));
         }
-        if sim.duration > 3600.0 || sim.duration / sim.dt > 1e8 {
+        if sim.duration > MAX_DURATION_S || sim.duration / sim.dt > MAX_STEPS as f64 {
             return Err(self.err(
                 "sim.duration",
                 format!(
-                    "{} s at dt {} is absurd (max 3600 s and 1e8 steps)",
-                    sim.duration, sim.dt
+                    "{} s at dt {} s is {:.3e} steps, beyond the limits of {MAX_DURATION_S} s and {MAX_STEPS} steps (an hour at 1 kHz)",
+                    sim.duration,
+                    sim.dt,
+                    sim.duration / sim.dt
                 ),
             ));
         }
@@ -352,6 +384,15 @@ impl Scenario {
         }
         if self.controllers.is_empty() {
             return Err(self.err("controllers", "at least one controller is needed"));
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(self.err(
+                "obstacles",
+                format!(
+                    "{} obstacles, more than the limit of {MAX_OBSTACLES}",
+                    self.obstacles.len()
+                ),
+            ));
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             let f = format!("obstacles[{i}]");
@@ -411,6 +452,22 @@ impl Scenario {
                     format!("must be > 0 (got {x})"),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// Refuses a comparison of `controllers` runs whose traces together would exceed
+    /// [`MAX_COMPARE_STEPS`] steps.
+    pub fn check_compare(&self, controllers: usize) -> Result<(), RunnerError> {
+        let total = self.steps().saturating_mul(controllers);
+        if total > MAX_COMPARE_STEPS {
+            return Err(self.err(
+                "controllers",
+                format!(
+                    "{controllers} controllers × {} steps = {total} steps to keep in memory, beyond the limit of {MAX_COMPARE_STEPS}; compare fewer (--controllers) or shorten sim.duration",
+                    self.steps()
+                ),
+            ));
         }
         Ok(())
     }

@@ -225,6 +225,7 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
             );
         }
     }
+    scenario.check_compare(labels.len())?;
     let multi = MultiProgress::new();
     let show = std::io::stderr().is_terminal() && !args.json;
     let bars: Vec<(String, ProgressBar)> = labels
