@@ -220,8 +220,10 @@ fn goal(rng: &mut SplitMix, kin: &KinematicsData) -> Line {
     };
     let from = p + off(rng) * 0.1;
     let to = p + off(rng);
-    let r0 = r * random_rotation(rng, [0.0, 0.01, 0.5, 3.0][rng.below(4)]);
-    let r1 = r0 * random_rotation(rng, [0.0, 0.3, 3.0][rng.below(3)]);
+    let s0 = [0.0, 0.01, 0.5, 3.0][rng.below(4)];
+    let r0 = r * random_rotation(rng, s0);
+    let s1 = [0.0, 0.3, 3.0][rng.below(3)];
+    let r1 = r0 * random_rotation(rng, s1);
     Line {
         from,
         to,
@@ -300,7 +302,8 @@ fn fuzz_kind(kind: &str) {
     let mut first: Vec<String> = Vec::new();
     let warm_up = 4 * live.len();
     for case in 0..cases {
-        let l = &mut live[case % live.len()];
+        let which = case % live.len();
+        let l = &mut live[which];
         let model = &l.arm.model;
         let on = draw(&mut rng, l.arm, &mut l.q, &mut l.qd);
         if let Some(k) = on {

@@ -59,7 +59,7 @@ fn a_billion_steps_are_refused_and_the_limit_is_accepted() {
 
 #[test]
 fn too_many_obstacles_are_refused() {
-    let mut text = base("dt = 0.001\nduration = 1.0", &ntu()).replace("ideal", "rapier");
+    let mut text = base("dt = 0.001\nduration = 1.0", &ntu()).replace("engine = \"ideal\"", "engine = \"rapier\"");
     for _ in 0..=MAX_OBSTACLES {
         text += "[[obstacles]]\nshape = { kind = \"sphere\", radius = 0.01 }\nposition = [2, 2, 2]\n";
     }
