@@ -95,6 +95,17 @@ pub fn fuzz_cases(default: usize) -> usize {
     }
 }
 
+/// Wall-clock budget of a fuzz campaign: `SINGULAR_FUZZ_SECONDS` when set. A campaign that
+/// reaches it stops early and reports how many of its cases it ran, so a long mode on a busy
+/// machine ends with an honest count instead of being killed without one.
+pub fn fuzz_deadline() -> Option<std::time::Instant> {
+    let v = std::env::var("SINGULAR_FUZZ_SECONDS").ok()?;
+    let s: f64 = v
+        .parse()
+        .unwrap_or_else(|_| panic!("SINGULAR_FUZZ_SECONDS={v:?} is not a number"));
+    Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(s))
+}
+
 /// Seed of a fuzz campaign: `SINGULAR_FUZZ_SEED` when set, else a fixed default, so CI is
 /// reproducible and a long run can explore another stream.
 pub fn fuzz_seed() -> u64 {

@@ -8,6 +8,8 @@
 //! ```sh
 //! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p singular-tests --test fuzz_scenario -- --nocapture
 //! ```
+//!
+//! (`SINGULAR_FUZZ_SECONDS=<s>` stops at a wall-clock budget and reports the count run.)
 
 use std::cell::Cell;
 use std::io::Write;
@@ -17,7 +19,7 @@ use std::time::Instant;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use runner::{Scenario, MAX_DURATION_S, MAX_OBSTACLES, MAX_STEPS};
-use singular_tests::{fuzz_cases, workspace_root};
+use singular_tests::{fuzz_cases, fuzz_deadline, workspace_root};
 
 fn mutate(text: &str, at: usize, len: usize, token: &str, mode: u8) -> String {
     let n = text.len();
@@ -94,12 +96,18 @@ fn mutated_scenarios_never_panic() {
         ..Config::default()
     });
     let accepted = Cell::new(0u64);
+    let ran = Cell::new(0u64);
     let started = Instant::now();
+    let deadline = fuzz_deadline();
     let strategy = (
         0..seeds.len(),
         proptest::collection::vec((any::<usize>(), 0usize..40, token(), any::<u8>()), 1..4),
     );
     let result = runner.run(&strategy, |(seed, edits)| {
+        if deadline.is_some_and(|d| Instant::now() > d) {
+            return Ok(()); // over the wall-clock budget: the count below says how many ran
+        }
+        ran.set(ran.get() + 1);
         let (path, original) = &seeds[seed];
         let mut text = original.clone();
         for (at, len, token, mode) in &edits {
@@ -136,7 +144,8 @@ fn mutated_scenarios_never_panic() {
     };
     let _ = writeln!(
         std::io::stderr(),
-        "fuzz_scenario: {n} mutated scenarios from {} seeds, {} accepted, {outcome}, {:.1} s",
+        "fuzz_scenario: {} of {n} mutated scenarios from {} seeds, {} accepted, {outcome}, {:.1} s",
+        ran.get(),
         seeds.len(),
         accepted.get(),
         started.elapsed().as_secs_f64()

@@ -11,7 +11,8 @@
 //! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p singular-tests --test fuzz_states -- --test-threads 1
 //! ```
 //!
-//! (`SINGULAR_FUZZ_SEED=<u64>` replays another stream; a failure prints its seed and case.)
+//! (`SINGULAR_FUZZ_SEED=<u64>` explores another stream, and a failure prints its seed and case;
+//! `SINGULAR_FUZZ_SECONDS=<s>` stops each kind at a wall-clock budget and reports the count run.)
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -25,7 +26,7 @@ use controllers::{
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Rotation3, Vector3};
 use robot_model::{ModelOptions, RobotModel};
-use singular_tests::{fuzz_cases, fuzz_seed, SplitMix};
+use singular_tests::{fuzz_cases, fuzz_deadline, fuzz_seed, SplitMix};
 use singularity::{analyze, AnalysisParams, ArmStructure, Sinusoid, SingularityData};
 
 thread_local! {
@@ -298,10 +299,16 @@ fn fuzz_kind(kind: &str) {
         live.len()
     );
     let started = Instant::now();
+    let deadline = fuzz_deadline();
+    let mut run = 0usize;
     let (mut failures, mut alloc_steps, mut singular, mut steps) = (0u64, 0u64, 0u64, 0u64);
     let mut first: Vec<String> = Vec::new();
     let warm_up = 4 * live.len();
     for case in 0..cases {
+        if case % 1024 == 0 && deadline.is_some_and(|d| Instant::now() > d) {
+            break;
+        }
+        run += 1;
         let which = case % live.len();
         let l = &mut live[which];
         let model = &l.arm.model;
@@ -378,19 +385,19 @@ fn fuzz_kind(kind: &str) {
         .collect();
     let _ = writeln!(
         std::io::stderr(),
-        "fuzz_states {kind}: {cases} states ({singular} exactly singular: {}), {steps} steps, {failures} failures, {alloc_steps} allocating steps, {:.1} s, seed {seed:#x}",
+        "fuzz_states {kind}: {run} of {cases} states ({singular} exactly singular: {}), {steps} steps, {failures} failures, {alloc_steps} allocating steps, {:.1} s, seed {seed:#x}",
         per_set.join(", "),
         started.elapsed().as_secs_f64()
     );
     assert!(
         failures == 0,
-        "{kind}: {failures} of {cases} states failed (seed {seed:#x}); first: {}",
+        "{kind}: {failures} of {run} states failed (seed {seed:#x}); first: {}",
         first.join(" | ")
     );
     // the draw really is on the manifolds: 80 % ± a generous margin
     assert!(
-        singular * 10 >= cases as u64 * 7,
-        "{kind}: only {singular} of {cases} states singular"
+        singular * 10 >= run as u64 * 7,
+        "{kind}: only {singular} of {run} states singular"
     );
 }
 

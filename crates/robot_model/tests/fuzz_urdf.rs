@@ -7,6 +7,8 @@
 //! ```sh
 //! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p robot_model --test fuzz_urdf -- --nocapture
 //! ```
+//!
+//! (`SINGULAR_FUZZ_SECONDS=<s>` stops at a wall-clock budget and reports the count run.)
 
 use std::path::Path;
 
@@ -36,6 +38,12 @@ fn seed_texts() -> Vec<String> {
             std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
         })
         .collect()
+}
+
+/// `SINGULAR_FUZZ_SECONDS`: a wall-clock budget; the campaign stops early and reports its count.
+fn deadline() -> Option<Instant> {
+    let s: f64 = std::env::var("SINGULAR_FUZZ_SECONDS").ok()?.parse().ok()?;
+    Some(Instant::now() + std::time::Duration::from_secs_f64(s))
 }
 
 fn cases() -> u32 {
@@ -142,9 +150,15 @@ fn mutated_urdf_never_panics() {
         ..Config::default()
     });
     let accepted = Cell::new(0u64);
+    let ran = Cell::new(0u64);
     let started = Instant::now();
+    let deadline = deadline();
     let strategy = (0..seeds.len(), proptest::collection::vec(mutation(), 1..4));
     let result = runner.run(&strategy, |(seed, muts)| {
+        if deadline.is_some_and(|d| Instant::now() > d) {
+            return Ok(()); // over the wall-clock budget: the count below says how many ran
+        }
+        ran.set(ran.get() + 1);
         let mut text = seeds[seed].clone();
         for m in &muts {
             text = apply(&text, m);
@@ -184,7 +198,8 @@ fn mutated_urdf_never_panics() {
     };
     let _ = writeln!(
         std::io::stderr(),
-        "fuzz_urdf: {n} mutated URDFs from {} seeds, {} accepted, {outcome}, {:.1} s",
+        "fuzz_urdf: {} of {n} mutated URDFs from {} seeds, {} accepted, {outcome}, {:.1} s",
+        ran.get(),
         seeds.len(),
         accepted.get(),
         started.elapsed().as_secs_f64()

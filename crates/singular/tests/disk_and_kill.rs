@@ -103,7 +103,7 @@ fn assert_at_rate(r: &Recovered, topic: &str, period_ns: u64) -> usize {
 /// Counts messages with the third-party Python reader that does not need the summary.
 fn python_count(file: &Path, test: &str) -> Option<u64> {
     let py = python_with(&["mcap"], test)?;
-    let script = "import sys\nfrom mcap.reader import NonSeekingReader\nn=0\ntry:\n    for _ in NonSeekingReader(open(sys.argv[1],'rb')).iter_messages():\n        n+=1\nexcept Exception:\n    pass\nprint(n)\n";
+    let script = "import sys\nfrom mcap.reader import NonSeekingReader\nn=0\ntry:\n    for _ in NonSeekingReader(open(sys.argv[1],'rb')).iter_messages(log_time_order=False):\n        n+=1\nexcept Exception:\n    pass\nprint(n)\n";
     let o = Command::new(py)
         .args(["-c", script])
         .arg(file)
