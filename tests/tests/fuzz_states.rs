@@ -20,14 +20,12 @@ use std::f64::consts::PI;
 use std::io::Write;
 use std::time::Instant;
 
-use controllers::{
-    CommandKind, ControllerSpec, Line, MinJerk, OrientationProfile, StepContext,
-};
+use controllers::{CommandKind, ControllerSpec, Line, MinJerk, OrientationProfile, StepContext};
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Rotation3, Vector3};
 use robot_model::{ModelOptions, RobotModel};
 use singular_tests::{fuzz_cases, fuzz_deadline, fuzz_seed, SplitMix};
-use singularity::{analyze, AnalysisParams, ArmStructure, Sinusoid, SingularityData};
+use singularity::{analyze, AnalysisParams, ArmStructure, SingularityData, Sinusoid};
 
 thread_local! {
     static ALLOCS: Cell<u64> = const { Cell::new(0) };
@@ -174,7 +172,11 @@ fn draw(
         } else {
             (-PI, PI)
         };
-        let v = if l.velocity.is_finite() { l.velocity } else { 10.0 };
+        let v = if l.velocity.is_finite() {
+            l.velocity
+        } else {
+            10.0
+        };
         q[j] = rng.range(lo, hi);
         qd[j] = match rng.below(10) {
             0 => 0.0,

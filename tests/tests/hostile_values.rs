@@ -40,7 +40,10 @@ fn refused(text: &str, field: &str) -> String {
 
 #[test]
 fn a_billion_steps_are_refused_and_the_limit_is_accepted() {
-    let e = refused(&base("dt = 1e-6\nduration = 1000.0", &ntu()), "sim.duration");
+    let e = refused(
+        &base("dt = 1e-6\nduration = 1000.0", &ntu()),
+        "sim.duration",
+    );
     assert!(e.contains("1.000e9 steps"), "{e}");
     assert!(e.contains(&MAX_STEPS.to_string()), "{e}");
     // an hour at 1 kHz is exactly the limit
@@ -51,7 +54,9 @@ fn a_billion_steps_are_refused_and_the_limit_is_accepted() {
     .expect("an hour at 1 kHz is accepted");
     assert_eq!(s.steps(), MAX_STEPS);
     // ... but not five of them compared side by side
-    let e = s.check_compare(MAX_COMPARE_STEPS / MAX_STEPS + 1).unwrap_err();
+    let e = s
+        .check_compare(MAX_COMPARE_STEPS / MAX_STEPS + 1)
+        .unwrap_err();
     let e = e.to_string();
     assert!(e.starts_with("ok.toml: controllers:"), "{e}");
     assert!(s.check_compare(MAX_COMPARE_STEPS / MAX_STEPS).is_ok());
@@ -59,9 +64,11 @@ fn a_billion_steps_are_refused_and_the_limit_is_accepted() {
 
 #[test]
 fn too_many_obstacles_are_refused() {
-    let mut text = base("dt = 0.001\nduration = 1.0", &ntu()).replace("engine = \"ideal\"", "engine = \"rapier\"");
+    let mut text = base("dt = 0.001\nduration = 1.0", &ntu())
+        .replace("engine = \"ideal\"", "engine = \"rapier\"");
     for _ in 0..=MAX_OBSTACLES {
-        text += "[[obstacles]]\nshape = { kind = \"sphere\", radius = 0.01 }\nposition = [2, 2, 2]\n";
+        text +=
+            "[[obstacles]]\nshape = { kind = \"sphere\", radius = 0.01 }\nposition = [2, 2, 2]\n";
     }
     let e = refused(&text, "obstacles");
     assert!(e.contains(&format!("limit of {MAX_OBSTACLES}")), "{e}");
@@ -69,7 +76,9 @@ fn too_many_obstacles_are_refused() {
 
 #[test]
 fn endless_and_oversized_scenario_files_are_refused() {
-    let e = Scenario::from_file(Path::new("/dev/zero")).unwrap_err().to_string();
+    let e = Scenario::from_file(Path::new("/dev/zero"))
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("/dev/zero: "), "{e}");
     assert!(e.contains("larger than the limit"), "{e}");
     let big = scratch("big.toml");

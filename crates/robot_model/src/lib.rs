@@ -20,5 +20,5 @@ mod xml_scan;
 pub use error::{Element, ModelError, Position};
 pub use model::{Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
 pub use urdf::{ModelOptions, UrdfSource, MAX_URDF_BYTES};
-pub use xml_scan::{MAX_DEPTH, MAX_LINKS};
 pub use urdf_rs;
+pub use xml_scan::{MAX_DEPTH, MAX_LINKS};

@@ -49,8 +49,11 @@ impl UrdfSource {
         }
         // bounded read: a device or a growing file cannot make us read more than the limit
         let mut text = String::new();
-        std::io::Read::read_to_string(&mut std::io::Read::take(file, MAX_URDF_BYTES + 1), &mut text)
-            .map_err(io)?;
+        std::io::Read::read_to_string(
+            &mut std::io::Read::take(file, MAX_URDF_BYTES + 1),
+            &mut text,
+        )
+        .map_err(io)?;
         Self::from_str(&text, &source_name)
     }
 

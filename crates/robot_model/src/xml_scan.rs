@@ -150,7 +150,8 @@ pub(crate) fn scan(text: &str) -> Result<XmlScan, (String, Position)> {
                 }
             }
             Event::End(_) => {
-                if stack.pop().as_deref() == Some(b"link".as_slice()) && stack.len() == 1 {
+                let closed = stack.pop();
+                if closed.as_deref() == Some(b"link".as_slice()) && stack.len() == 1 {
                     current_link = None;
                 }
             }

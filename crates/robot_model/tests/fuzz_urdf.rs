@@ -48,7 +48,10 @@ fn deadline() -> Option<Instant> {
 
 fn cases() -> u32 {
     match std::env::var("SINGULAR_FUZZ_CASES") {
-        Ok(v) => v.replace('_', "").parse().expect("SINGULAR_FUZZ_CASES is a count"),
+        Ok(v) => v
+            .replace('_', "")
+            .parse()
+            .expect("SINGULAR_FUZZ_CASES is a count"),
         Err(_) => 2000,
     }
 }

@@ -47,7 +47,11 @@ fn a_100_mb_urdf_is_refused_before_it_is_read() {
     drop(f);
     let e = RobotModel::from_file(&path, &ModelOptions::default()).unwrap_err();
     assert!(matches!(e, ModelError::Limit { .. }), "{e}");
-    one_line_naming(&e, &path.display().to_string(), "above the limit of 33554432 bytes");
+    one_line_naming(
+        &e,
+        &path.display().to_string(),
+        "above the limit of 33554432 bytes",
+    );
     std::fs::remove_file(&path).unwrap();
     // the same text handed over in memory
     let text = " ".repeat(MAX_URDF_BYTES as usize + 1);

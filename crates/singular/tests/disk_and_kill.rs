@@ -20,7 +20,10 @@ fn singular() -> Command {
 
 fn fresh_dir(name: &str) -> PathBuf {
     let d = target_dir().join("cli-tests").join(name);
-    let _ = Command::new("umount").arg(&d).stderr(Stdio::null()).status();
+    let _ = Command::new("umount")
+        .arg(&d)
+        .stderr(Stdio::null())
+        .status();
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("scratch dir");
     d
@@ -95,7 +98,11 @@ fn assert_at_rate(r: &Recovered, topic: &str, period_ns: u64) -> usize {
     let t = times(r, topic);
     assert!(!t.is_empty(), "no {topic} recovered");
     for (k, ns) in t.iter().enumerate() {
-        assert_eq!(*ns, k as u64 * period_ns, "{topic} sample {k} is at {ns} ns");
+        assert_eq!(
+            *ns,
+            k as u64 * period_ns,
+            "{topic} sample {k} is at {ns} ns"
+        );
     }
     t.len()
 }
@@ -110,7 +117,12 @@ fn python_count(file: &Path, test: &str) -> Option<u64> {
         .output()
         .expect("python");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    Some(String::from_utf8_lossy(&o.stdout).trim().parse().expect("count"))
+    Some(
+        String::from_utf8_lossy(&o.stdout)
+            .trim()
+            .parse()
+            .expect("count"),
+    )
 }
 
 #[test]
@@ -141,12 +153,21 @@ fn full_disk_through_the_cli() {
         .output()
         .expect("spawn");
     let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert_eq!(o.status.code(), Some(1), "exit {:?}: {err}", o.status.code());
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "exit {:?}: {err}",
+        o.status.code()
+    );
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
     let partial = mnt.join("full.mcap.partial");
     let named = partial.display().to_string();
-    assert_eq!(err.matches(&named).count(), 1, "path not said exactly once: {err}");
+    assert_eq!(
+        err.matches(&named).count(),
+        1,
+        "path not said exactly once: {err}"
+    );
     assert_eq!(
         err.matches("No space left on device").count(),
         1,
@@ -159,7 +180,11 @@ fn full_disk_through_the_cli() {
     let n = assert_at_rate(&r, "/joint_states", 1_000_000);
     assert!(n >= 500, "only {n} joint states before the disk filled");
     if let Some(py) = python_count(&partial, "full_disk_through_the_cli (python reader)") {
-        assert_eq!(py, r.messages.len() as u64, "python and rust readers disagree");
+        assert_eq!(
+            py,
+            r.messages.len() as u64,
+            "python and rust readers disagree"
+        );
     }
     eprintln!(
         "full disk: {} bytes written, {} messages / {} chunks recovered, {n} joint states; stderr: {}",
@@ -229,7 +254,11 @@ fn sigkill_leaves_a_partial_with_every_closed_chunk() {
         r.chunks.len()
     );
     if let Some(py) = python_count(&partial, "sigkill (python reader)") {
-        assert_eq!(py, r.messages.len() as u64, "python and rust readers disagree");
+        assert_eq!(
+            py,
+            r.messages.len() as u64,
+            "python and rust readers disagree"
+        );
     }
     eprintln!(
         "sigkill: {} bytes, {} chunks, {} messages, {n} joint states up to t = {:.2} s",
