@@ -31,7 +31,8 @@ pub use run::{
 };
 pub use scenario::{
     Engine, Expectations, MeshCollisionSpec, ObstacleSpec, RecordingSpec, RobotSpec, Scenario,
-    ShapeSpec, SimSpec, SCENARIO_VERSION,
+    ShapeSpec, SimSpec, MAX_COMPARE_STEPS, MAX_DURATION_S, MAX_OBSTACLES, MAX_SCENARIO_BYTES,
+    MAX_STEPS, SCENARIO_VERSION,
 };
 pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 
