@@ -490,8 +490,7 @@ fn write_sample<W: Write + Seek>(
     run.tracking_error.write(w, target, t_ns, values)?;
     contact_force_values(values, s, run.link_count);
     run.contact_force.write(w, target, t_ns, values)?;
-    run.contacts
-        .write_markers(w, target, opts, s, ts, t_ns, buf)?;
+    run.contacts.write_markers(w, target, opts, s, t_ns, buf)?;
     run.contacts.write_points(w, target, s, t_ns, buf)?;
     health_values(values, s);
     run.health.write(w, target, t_ns, values)?;
