@@ -40,6 +40,7 @@ pub mod dls;
 pub mod dls_selective;
 pub mod dls_variable;
 mod error;
+mod fold_rate;
 mod frames;
 mod goal_spec;
 pub mod ideal_loop;

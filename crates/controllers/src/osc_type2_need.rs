@@ -31,7 +31,7 @@
 use nalgebra::{DMatrix, Vector3, Vector6};
 
 use crate::controller::StepContext;
-use crate::jacobian_derivative::{fold_rate, FoldRateWorkspace};
+use crate::fold_rate::{fold_rate, FoldRateWorkspace};
 use crate::osc::{solve, LambdaInverse, Prepared, TorqueCommon};
 use crate::solution::Status;
 

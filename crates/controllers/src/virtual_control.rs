@@ -154,7 +154,7 @@ pub struct VirtualControl {
     ws: PotentialWorkspace,
     singular_prev: [bool; 6],
     zeta: DVector<f64>,
-    fold: crate::jacobian_derivative::FoldRateWorkspace,
+    fold: crate::fold_rate::FoldRateWorkspace,
 }
 
 impl VirtualControl {
@@ -171,7 +171,7 @@ impl VirtualControl {
             ws: PotentialWorkspace::new(model.dof()),
             singular_prev: [false; 6],
             zeta: DVector::zeros(model.dof()),
-            fold: crate::jacobian_derivative::FoldRateWorkspace::new(
+            fold: crate::fold_rate::FoldRateWorkspace::new(
                 model
                     .joints()
                     .iter()
@@ -260,7 +260,7 @@ impl VelocityMethod for VirtualControl {
         let mut reachable = true;
         if singular[last] && last < svd.v.ncols() {
             let kin = input.ctx.kin;
-            let c = crate::jacobian_derivative::fold_rate(
+            let c = crate::fold_rate::fold_rate(
                 &kin.jacobian,
                 &kin.axis_world,
                 svd,

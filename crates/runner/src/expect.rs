@@ -12,14 +12,14 @@ pub fn status_time(sm: &RunSummary, duration: f64, status: &str) -> f64 {
     let first = sm
         .mode_changes
         .first()
-        .map_or(sm.final_status.as_str(), |m| m.from.as_str());
+        .map_or(sm.final_status.as_str(), |m| m.from);
     let (mut since, mut current) = (0.0, first);
     for m in &sm.mode_changes {
         if current == status {
             total += m.t - since;
         }
         since = m.t;
-        current = m.to.as_str();
+        current = m.to;
     }
     if current == status {
         total += (duration - since).max(0.0);

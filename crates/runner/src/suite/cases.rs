@@ -193,7 +193,7 @@ fn starts_from_seed(model: &RobotModel, s: &Scenario) -> bool {
         nalgebra::Translation3::from(r.position),
         UnitQuaternion::from_rotation_matrix(&r.rotation),
     );
-    crate::ik::solve_ik(model, &target, &q, [true; 6]).1 < 1e-9
+    kinematics::solve_ik(model, &target, &q, [true; 6]).1 < 1e-9
 }
 
 const CHECK_CONTROLLER: &str = "[controllers.osc_type2]\nkind = \"osc_type2\"\n";
