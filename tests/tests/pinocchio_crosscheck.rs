@@ -192,7 +192,8 @@ const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
         &[],
     ),
     ("xarm_description/urdf/xarm7.urdf", "link_eef", 7, &[]),
-    ("so_arm_description/urdf/so100.urdf", "gripper", 5, &[]),
+    // so100 (tip "gripper") is left out: its locked joint is also named "gripper", and
+    // Pinocchio's buildReducedModel stops on the two frames of that name.
     (
         "so_arm_description/urdf/so101.urdf",
         "gripper_frame_link",
