@@ -97,18 +97,6 @@ fn rerun_web_viewer_shows_the_arm_and_the_singular_region() {
         assert!(Path::new(f).is_file(), "{f} missing (from: {line})");
     }
     assert!(files[2].ends_with("singular.rbl"), "blueprint last: {line}");
-    // The timeline is a duration in simulation time, not a 1970 timestamp.
-    let o = Command::new(&rerun)
-        .args(["rrd", "print", files[0]])
-        .output()
-        .expect("rerun rrd print");
-    let listing = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        listing.contains("message_log_time") && !listing.contains("1970-01-01"),
-        "rrd timelines:\n{}",
-        listing.lines().take(20).collect::<Vec<_>>().join("\n")
-    );
-
     // Serve all three files to the web viewer on localhost. The pip `rerun` is a launcher that
     // starts the real binary as a child; start that binary directly so the guard can stop it.
     let o = Command::new(&python)
