@@ -26,10 +26,11 @@ URDF = os.path.join(ROOT, "robots", "ntu_arm", "ntu_arm.urdf")
 SRC = os.path.join(ROOT, "bench", "peers_cpp.cpp")
 OUT = os.path.join(ROOT, "target", "peers")
 
-# (our stage in `singular bench --json`, the peer's key, what is compared, target ratio or None)
+# (our stage in `singular bench --json`, the peer's keys (the fastest variant counts), what is
+# compared, target ratio or None)
 PAIRS = [
-    ("fk_jacobian", "fk_jacobian", "FK + tool Jacobian (Pinocchio C++)", 0.4),
-    ("mass_matrix", "mass_matrix", "M, CRBA (Pinocchio C++)", 0.5),
+    ("fk_jacobian", "fk_jacobian|fk_jacobian_one_call", "FK + tool Jacobian (Pinocchio C++)", 0.4),
+    ("mass_matrix", "mass_matrix|mass_matrix_local", "M, CRBA (Pinocchio C++)", 0.5),
     ("rnea", "rnea", "RNEA (Pinocchio C++)", 0.5),
     ("svd_damped_step", "svd_damped_step", "FK + J + SVD-damped step (Pinocchio + JacobiSVD)", None),
     ("rapier_step_free", "mj_step_free", "physics step, free (MuJoCo mj_step)", None),
@@ -140,7 +141,8 @@ def main():
     rows = []
     print(f"\n{'stage':52s} {'ours [ns]':>10s} {'peer [ns]':>10s} {'ours/peer':>10s} {'target':>7s}")
     for ok, pk, what, target in PAIRS:
-        ov, pv = o.get(ok), p.get(pk)
+        pv = min((p[k] for k in pk.split("|") if isinstance(p.get(k), (int, float))), default=None)
+        ov = o.get(ok)
         ratio = ov / pv if ov and pv else None
         verdict = "" if target is None or ratio is None else ("met" if ratio <= target else "MISSED")
         rows.append({"stage": ok, "peer": pk, "what": what, "ours_ns": ov, "peer_ns": pv,
