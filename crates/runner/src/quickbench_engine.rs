@@ -70,7 +70,7 @@ pub(crate) fn engine_stages(
     let mut k = 0u64;
     out.push(time("rapier_step_free", budget_s, || {
         k += 1;
-        if k % 200 == 0 {
+        if k.is_multiple_of(200) {
             let _ = env.set_state(&q_release, &zero);
         }
         let _ = black_box(env.step());
