@@ -20,12 +20,12 @@ use std::f64::consts::PI;
 use std::io::Write;
 use std::time::Instant;
 
-use controllers::{CommandKind, ControllerSpec, Line, MinJerk, OrientationProfile, StepContext};
+use controllers::{CommandKind, ControlStack, ControllerSpec, Line, MinJerk, OrientationProfile};
 use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Rotation3, Vector3};
 use robot_model::{ModelOptions, RobotModel};
 use singular_tests::{fuzz_cases, fuzz_deadline, fuzz_seed, SplitMix};
-use singularity::{analyze, AnalysisParams, ArmStructure, SingularityData, Sinusoid};
+use singularity::{ArmStructure, SingularityData, Sinusoid};
 
 thread_local! {
     static ALLOCS: Cell<u64> = const { Cell::new(0) };
@@ -268,10 +268,8 @@ fn fuzz_kind(kind: &str) {
     let arms = arms();
     struct Live<'a> {
         arm: &'a Arm,
-        ctrl: Box<dyn controllers::Controller>,
+        stack: ControlStack<Line>,
         kin: KinematicsData,
-        sd: SingularityData,
-        params: AnalysisParams,
         q: DVector<f64>,
         qd: DVector<f64>,
         hits: Vec<u64>,
@@ -284,12 +282,14 @@ fn fuzz_kind(kind: &str) {
             continue;
         };
         let n = arm.model.dof();
+        let mut kin = KinematicsData::new(&arm.model);
+        update_kinematics(&arm.model, &mut kin, &DVector::zeros(n), &DVector::zeros(n));
+        let first_goal = goal(&mut SplitMix(1), &kin);
+        let stack = ControlStack::new(&arm.model, ctrl, first_goal, 1e-3).expect("stack");
         live.push(Live {
             arm,
-            sd: SingularityData::new(&arm.model, ctrl.task()),
-            ctrl,
-            kin: KinematicsData::new(&arm.model),
-            params: AnalysisParams::for_model(&arm.model),
+            stack,
+            kin,
             q: DVector::zeros(n),
             qd: DVector::zeros(n),
             hits: vec![0; arm.manifolds.len()],
@@ -319,34 +319,22 @@ fn fuzz_kind(kind: &str) {
             l.hits[k] += 1;
             singular += 1;
         }
+        // the goal is drawn around the tip at q (the test's own FK); the tick does its own
         update_kinematics(model, &mut l.kin, &l.q, &l.qd);
-        analyze(model, &l.kin, &l.params, &mut l.sd);
-        let g = goal(&mut rng, &l.kin);
+        *l.stack.goal_mut() = goal(&mut rng, &l.kin);
         if rng.below(16) == 0 {
-            l.ctrl.reset();
+            l.stack.reset();
         }
         let mut problem: Option<String> = None;
-        if !analysis_is_finite(&l.sd) {
-            problem = Some("analysis not finite".into());
-        }
         let t0 = rng.range(0.0, 1.0);
         for k in 0..3 {
-            let ctx = StepContext {
-                model,
-                kin: &l.kin,
-                analysis: &l.sd,
-                analysis_params: &l.params,
-                goal: &g,
-                t: t0 + 1e-3 * k as f64,
-                dt: 1e-3,
-            };
             let before = allocs();
-            let sol = l.ctrl.step(&ctx);
+            let sol = l.stack.tick(t0 + 1e-3 * k as f64, &l.q, &l.qd);
             let allocated = allocs() - before;
             steps += 1;
             if allocated > 0 && case >= warm_up {
                 alloc_steps += 1;
-                problem.get_or_insert(format!("step allocated {allocated} times"));
+                problem.get_or_insert(format!("tick allocated {allocated} times"));
             }
             if let Some(j) = sol.command.iter().position(|x| !x.is_finite()) {
                 problem.get_or_insert(format!("non-finite command[{j}]"));
@@ -361,6 +349,9 @@ fn fuzz_kind(kind: &str) {
                     problem.get_or_insert(format!("command[{j}] = {c} beyond limit {lim}"));
                 }
             }
+        }
+        if problem.is_none() && !analysis_is_finite(l.stack.analysis()) {
+            problem = Some("analysis not finite".into());
         }
         if let Some(p) = problem {
             failures += 1;

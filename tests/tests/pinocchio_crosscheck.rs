@@ -206,12 +206,8 @@ const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
         7,
         &[("right_e1", 1.0)],
     ),
-    (
-        "double_pendulum_description/urdf/double_pendulum.urdf",
-        "link2",
-        2,
-        &[],
-    ),
+    // double_pendulum.urdf is left out: its revolute joints have no <limit>, which the URDF
+    // specification requires; we refuse it with a one-line error naming the joint.
     (
         "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
         "link2",

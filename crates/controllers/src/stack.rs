@@ -194,6 +194,11 @@ impl<G: Trajectory> ControlStack<G> {
         &self.goal
     }
 
+    /// The goal, to replace or retarget between ticks.
+    pub fn goal_mut(&mut self) -> &mut G {
+        &mut self.goal
+    }
+
     /// The control period (s).
     pub fn dt(&self) -> f64 {
         self.dt

@@ -4,12 +4,12 @@
 
 use std::hint::black_box;
 
-use controllers::{CommandKind, ControllerSpec, StepContext};
-use kinematics::{forward_kinematics, tip_jacobian, update_kinematics, KinematicsData};
+use controllers::{ControlStack, ControllerSpec};
+use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 use robot_model::{RobotModel, UrdfSource};
 use sim::{Environment, Obstacle, RapierEnv, RapierOptions};
-use singularity::{analyze, svd_into, AnalysisParams, SingularityData, Svd};
+use singularity::{svd_into, Svd};
 
 use crate::quickbench::{time, BenchLine};
 use crate::RunnerError;
@@ -98,14 +98,11 @@ pub(crate) fn engine_stages(
         let _ = black_box(env.step());
     }));
 
-    // one closed-loop tick as `run_one` composes it, recording off: read_state →
-    // update_kinematics → analyze → osc_type2 → apply → rapier step, holding
+    // one closed-loop tick as `run_one` runs it, recording off: read_state → ControlStack::tick
+    // (kinematics → analysis → osc_type2) → apply → rapier step, holding
     // q = (0, 60°, 0, −90°, 0, 0) in the air
     let spec: ControllerSpec =
         toml::from_str("kind = \"osc_type2\"").map_err(|e| invalid("bench controller", e))?;
-    let mut ctrl = spec
-        .build(model)
-        .map_err(|e| invalid("bench controller", e))?;
     let deg = std::f64::consts::PI / 180.0;
     let q_hold = DVector::from_iterator(
         n,
@@ -114,34 +111,14 @@ pub(crate) fn engine_stages(
     let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
     env.set_state(&q_hold, &zero)?;
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
-    update_kinematics(model, &mut kin, &q_hold, &zero);
     let goal_spec: controllers::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| invalid("bench goal", e))?;
-    let goal = goal_spec
-        .build(model, &kin.world_from_tip)
-        .map_err(|e| invalid("bench goal", e))?;
-    let params = AnalysisParams::for_model(model);
-    let mut sdata = SingularityData::new(model, ctrl.task());
+    let mut stack = ControlStack::from_specs(model, &spec, &goal_spec, &q_hold, 1e-3)
+        .map_err(|e| invalid("bench stack", e))?;
     let mut t = 0.0;
     out.push(time("closed_loop_tick", budget_s, || {
         env.read_state(&mut q, &mut qd);
-        update_kinematics(model, &mut kin, &q, &qd);
-        analyze(model, &kin, &params, &mut sdata);
-        let ctx = StepContext {
-            model,
-            kin: &kin,
-            analysis: &sdata,
-            analysis_params: &params,
-            goal: &goal,
-            t,
-            dt: 1e-3,
-        };
-        let sol = ctrl.step(&ctx);
-        let command = match sol.kind {
-            CommandKind::JointTorque => sim::Command::Torques(sol.command.as_slice()),
-            CommandKind::JointVelocity => sim::Command::Velocities(sol.command.as_slice()),
-        };
-        let _ = env.apply(command);
+        let _ = env.apply(sim::solution_command(stack.tick(t, &q, &qd)));
         let _ = black_box(env.step());
         t += 1e-3;
     }));
