@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Verify the robot URDFs under robots/ against independent D-H tables and math-spec numbers.
+"""Verify the robot URDFs under robots/ against independent D-H tables and theory numbers.
 
 Usage (from the workspace root; needs numpy):
     python3 robots/check_dh.py            # all robots, exit code 1 on any failure
@@ -15,7 +15,7 @@ inertial tables below are typed in independently of robots/gen_urdfs.py):
   * the geometric Jacobian (linear rows first, frame 0), the mass matrix
     M = sum m Jv^T Jv + Jw^T R I R^T Jw and g(q) = -sum m Jv^T g0 built from the URDF inertials equal
     the same quantities built from the D-H frame-i tables at 200 random q;
-  * reference numbers from docs/math-spec.md section 12 (NTU-like arm, planar 3R) and from
+  * reference numbers from docs/theory.md section 12 (NTU-like arm, planar 3R) and from
     Corke's Robotics Toolbox book for the PUMA 560;
   * optional: if Pinocchio is importable (`pip install pin`), the same FK/J/M/g from Pinocchio's own
     URDF parser (an independent reading of origins, rpy and rotated inertials).
@@ -333,7 +333,7 @@ def ntu_table(a3, a4):
             (0.0, 0.10, 0.0, -PI / 2)]
 
 
-# (m, CoM in frame i, diag inertia in frame i) -- math-spec 3.3
+# (m, CoM in frame i, diag inertia in frame i) -- theory 3.3
 NTU_DYN = [(1.0, (0, 0, 0), (0.002, 0.002, 0.002)),
            (1.0, (0, 0, 0.05), (0.002, 0.002, 0.002)),
            (2.0, (0, 0.1692, 0), (0.0187, 0.0016, 0.0187)),
@@ -422,7 +422,7 @@ def check_ntu(path, a3, a4, ideal, rng):
     check("chain base->tool: joint1..joint6 + tool_joint",
           [j.get("name") for j in chain] == [f"joint{i}" for i in range(1, 7)] + ["tool_joint"])
     lim = limits(u, chain)
-    check("limits == math-spec 3.3", np.allclose(lim, NTU_LIMITS, atol=1e-15, rtol=0))
+    check("limits == theory 3.3", np.allclose(lim, NTU_LIMITS, atol=1e-15, rtol=0))
     g0 = world_gravity_in_base(u, "base")
     close("gravity in frame 0 (from world_to_base) == (0, +9.81, 0)", g0, [0, 9.81, 0], 1e-12)
     t_wb = parse_origin(u.joints["world_to_base"])

@@ -8,6 +8,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=target/images
-cargo run -q -p singular -- compare scenarios/seed000_boundary.toml --plots "$out" >/dev/null
+cargo run -q -p singular -- compare scenarios/type2_boundary.toml --plots "$out" >/dev/null
 cp "$out/compare.png" docs/images/compare_boundary.png
 SINGULAR_BLESS_IMAGES=1 cargo test -p singular --test view_browser -- --nocapture

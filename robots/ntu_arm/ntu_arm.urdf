@@ -1,10 +1,10 @@
 <?xml version="1.0"?>
 <robot name="ntu_arm">
   <!-- NTU-like 6-DOF 3-1-2 anthropomorphic (left) arm, offset variant a3 = 0.012 m, a4 = 0.010 m. -->
-  <!-- STAND-IN numbers from docs/math-spec.md section 3.3 (the published NTU arm parameters were not -->
+  <!-- STAND-IN numbers from docs/theory.md section 3.3 (the published NTU arm parameters were not -->
   <!-- available). Standard D-H, d = (0, 0, 0.30, 0, 0.25, 0), a = (0, 0, 0.012, 0.01, 0, 0.10), -->
   <!-- alpha = (-pi/2, pi/2, -pi/2, pi/2, -pi/2, 0), offset6 = -pi/2 (folded into joint6's origin), -->
-  <!-- so the URDF joint angles ARE the q of math-spec. -->
+  <!-- so the URDF joint angles ARE the q of theory. -->
   <!-- Frames: world is z-up (gravity -z). base = D-H frame 0: x0 = world +x (forward), -->
   <!-- y0 = world -z (down), z0 = world +y (lateral). Gravity is (0, +9.81, 0) in frame 0. -->
   <!-- link<i> = D-H frame (i-1) * Rz(theta_i) (mid-frame); tool = D-H frame 6 (hand tip). -->
@@ -43,7 +43,7 @@
   <!-- link1 frame = D-H frame 0 * Rz(theta1); D-H frame 1 = link1 * Tz(d1) Tx(a1) Rx(alpha1) -->
   <link name="link1">
     <inertial>
-      <!-- shoulder pitch housing: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 1; origin = Tz(d1)Tx(a1)Rx(alpha1) applied -->
+      <!-- shoulder pitch housing: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 1; origin = Tz(d1)Tx(a1)Rx(alpha1) applied -->
       <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
       <mass value="1.0"/>
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>
@@ -71,7 +71,7 @@
   <!-- link2 frame = D-H frame 1 * Rz(theta2); D-H frame 2 = link2 * Tz(d2) Tx(a2) Rx(alpha2) -->
   <link name="link2">
     <inertial>
-      <!-- shoulder roll housing: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 2; origin = Tz(d2)Tx(a2)Rx(alpha2) applied -->
+      <!-- shoulder roll housing: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 2; origin = Tz(d2)Tx(a2)Rx(alpha2) applied -->
       <origin xyz="0 -0.05 0" rpy="1.5707963267948966 0 0"/>
       <mass value="1.0"/>
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/>
@@ -99,7 +99,7 @@
   <!-- link3 frame = D-H frame 2 * Rz(theta3); D-H frame 3 = link3 * Tz(d3) Tx(a3) Rx(alpha3) -->
   <link name="link3">
     <inertial>
-      <!-- upper arm: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 3; origin = Tz(d3)Tx(a3)Rx(alpha3) applied -->
+      <!-- upper arm: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 3; origin = Tz(d3)Tx(a3)Rx(alpha3) applied -->
       <origin xyz="0.012 0 0.1308" rpy="-1.5707963267948966 0 0"/>
       <mass value="2.0"/>
       <inertia ixx="0.0187" ixy="0" ixz="0" iyy="0.0016" iyz="0" izz="0.0187"/>
@@ -127,7 +127,7 @@
   <!-- link4 frame = D-H frame 3 * Rz(theta4); D-H frame 4 = link4 * Tz(d4) Tx(a4) Rx(alpha4) -->
   <link name="link4">
     <inertial>
-      <!-- elbow bracket: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 4; origin = Tz(d4)Tx(a4)Rx(alpha4) applied -->
+      <!-- elbow bracket: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 4; origin = Tz(d4)Tx(a4)Rx(alpha4) applied -->
       <origin xyz="0.01 -0.03 0" rpy="1.5707963267948966 0 0"/>
       <mass value="0.5"/>
       <inertia ixx="0.0005" ixy="0" ixz="0" iyy="0.0005" iyz="0" izz="0.0005"/>
@@ -155,7 +155,7 @@
   <!-- link5 frame = D-H frame 4 * Rz(theta5); D-H frame 5 = link5 * Tz(d5) Tx(a5) Rx(alpha5) -->
   <link name="link5">
     <inertial>
-      <!-- forearm: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 5; origin = Tz(d5)Tx(a5)Rx(alpha5) applied -->
+      <!-- forearm: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 5; origin = Tz(d5)Tx(a5)Rx(alpha5) applied -->
       <origin xyz="0 0 0.10750000000000001" rpy="-1.5707963267948966 0 0"/>
       <mass value="1.2"/>
       <inertia ixx="0.0069" ixy="0" ixz="0" iyy="0.0007" iyz="0" izz="0.0069"/>
@@ -183,7 +183,7 @@
   <!-- link6 frame = D-H frame 5 * Rz(theta6); D-H frame 6 = link6 * Tz(d6) Tx(a6) Rx(alpha6) -->
   <link name="link6">
     <inertial>
-      <!-- hand/tool: math-spec 3.3 (STAND-IN). CoM/inertia given in D-H frame 6; origin = Tz(d6)Tx(a6)Rx(alpha6) applied -->
+      <!-- hand/tool: theory 3.3 (STAND-IN). CoM/inertia given in D-H frame 6; origin = Tz(d6)Tx(a6)Rx(alpha6) applied -->
       <origin xyz="0.05 0 0" rpy="0 0 0"/>
       <mass value="0.4"/>
       <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0005" iyz="0" izz="0.0005"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <robot name="planar_3r">
-  <!-- Planar 3R arm of math-spec section 11 (seed 001): l1 = l2 = l3 = 1 m, all joints about world z, -->
+  <!-- Planar 3R arm of theory section 11 (Mamunuzzaman and Mareczek (2023)): l1 = l2 = l3 = 1 m, all joints about world z, -->
   <!-- arm along +x at q = 0 (this is the standard D-H table a = (1, 1, 1), alpha = d = 0, offsets 0, in -->
   <!-- the same mid-frame construction as the other robots, with base = world). -->
   <!-- Masses are STAND-INs: 1 kg per link, CoM at mid-link, thin rod of radius 0.025 m. -->

@@ -7,7 +7,7 @@
 //! tick, observers, the RK4 engine). Measured and printed, asserted only with
 //! `SINGULAR_STRICT_ALLOC=1`, because the allocations are inside third-party code we call:
 //! rapier's `PhysicsPipeline::step` (measured ~22 per step on the NTU arm) and the MCAP writer
-//! behind `McapRecorder::record` (measured ~2.5 per recorded sample, seed000_internal at
+//! behind `McapRecorder::record` (measured ~2.5 per recorded sample, type2_internal at
 //! 250 Hz).
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -77,7 +77,7 @@ fn run_one_allocates_nothing_per_step_after_warm_up() {
     let mut runs = 0;
     for (file, engines) in [
         (
-            "scenarios/seed000_internal.toml",
+            "scenarios/type2_internal.toml",
             &[Engine::Ideal, Engine::Rapier][..],
         ),
         ("scenarios/contact_wipe_table.toml", &[Engine::Rapier][..]),

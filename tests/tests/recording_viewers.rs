@@ -17,7 +17,7 @@ fn recorded_boundary_scenario_opens_in_python_mcap_and_rerun() {
         return;
     };
     let rerun = python.parent().expect("venv bin").join("rerun");
-    let s = Scenario::from_file(&workspace_root().join("scenarios/seed000_boundary.toml"))
+    let s = Scenario::from_file(&workspace_root().join("scenarios/type2_boundary.toml"))
         .expect("scenario");
     let out = target_dir()
         .join("recording_viewers")

@@ -57,13 +57,13 @@ macro_rules! scenario_tests {
 }
 
 scenario_tests! {
-    seed000_boundary => "seed000_boundary.toml",
-    seed000_internal => "seed000_internal.toml",
-    seed000_internal_x => "seed000_internal_x.toml",
-    seed000_experiment => "seed000_experiment.toml",
-    seed001_planar3r_type1 => "seed001_planar3r_type1.toml",
-    seed001_planar3r_type2 => "seed001_planar3r_type2.toml",
-    seed002_sc_patterns => "seed002_sc_patterns.toml",
+    type2_boundary => "type2_boundary.toml",
+    type2_internal => "type2_internal.toml",
+    type2_internal_x => "type2_internal_x.toml",
+    type2_experiment => "type2_experiment.toml",
+    controllability_planar3r_type1 => "controllability_planar3r_type1.toml",
+    controllability_planar3r_type2 => "controllability_planar3r_type2.toml",
+    sc_adjoint_patterns => "sc_adjoint_patterns.toml",
     puma560_wrist => "puma560_wrist.toml",
     contact_wipe_table => "contact_wipe_table.toml",
     contact_press_wall => "contact_press_wall.toml",

@@ -1,5 +1,5 @@
 //! Prints the RMS/max position error table of every controller on the stand-in scenarios of
-//! math-spec §6.5 (NTU arm, ideal variant, ideal rigid-body loop at 1 kHz).
+//! theory §6.5 (NTU arm, ideal variant, ideal rigid-body loop at 1 kHz).
 //!
 //! `cargo run --release -p controllers --example stand_in_table [-- trace KIND SCENARIO]`
 

@@ -19,7 +19,7 @@ use crate::ControllerError;
 #[serde(default, deny_unknown_fields)]
 pub struct DlsParams {
     /// Damping λ on the scaled Jacobian (dimensionless, the units of σ̃). Default 0.05
-    /// [STAND-IN; seed 000's value is lost]. Must be > 0.
+    /// [STAND-IN; the type-II paper's value is lost]. Must be > 0.
     pub damping: f64,
     /// Closed-loop gain K on the pose error (1/s). Default 20 [STAND-IN].
     pub gain: f64,

@@ -1,4 +1,4 @@
-//! Selective damping of the smallest mode (numerical filtering, math-spec §8):
+//! Selective damping of the smallest mode (numerical filtering, theory §8):
 //! `q̇ = Σ_{i<n} ṽ_i ũ_iᵀ ẋ̃/σ̃_i + ṽ_n σ̃_n/(σ̃_n² + λ²) ũ_nᵀ ẋ̃`, λ² from the variable law
 //! (the λ² form of [`crate::dls_variable`]).
 //!
@@ -21,11 +21,11 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DlsSelectiveParams {
-    /// λ_max (scaled σ units). Default 0.1 [STAND-IN, math-spec §6.5].
+    /// λ_max (scaled σ units). Default 0.1 [STAND-IN, theory §6.5].
     pub lambda_max: f64,
     /// ε (scaled σ). Default 0.05 [STAND-IN, §6.5].
     pub epsilon: f64,
-    /// Damp every mode below ε, not only the smallest. Default false (math-spec §8 form).
+    /// Damp every mode below ε, not only the smallest. Default false (theory §8 form).
     pub all_small_modes: bool,
     /// Closed-loop gain K (1/s). Default 20 [STAND-IN].
     pub gain: f64,

@@ -1,4 +1,4 @@
-//! Variable damping (Chiaverini–Siciliano–Egeland 1994), math-spec §8:
+//! Variable damping (Chiaverini–Siciliano–Egeland 1994), theory §8:
 //! `λ² = (1 − (σ̃_min/ε)²) λ_max²` for `σ̃_min < ε`, else 0.
 //!
 //! **Law used: the λ² form above, NOT the squared variant** `λ² = (1 − (σ̃/ε)²)² λ_max²` that
@@ -21,7 +21,7 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DlsVariableParams {
-    /// λ_max (dimensionless, scaled σ units). Default 0.1 [STAND-IN, math-spec §6.5].
+    /// λ_max (dimensionless, scaled σ units). Default 0.1 [STAND-IN, theory §6.5].
     pub lambda_max: f64,
     /// ε: damping starts when the scaled σ̃_min drops below it. Default 0.05 [STAND-IN, §6.5].
     pub epsilon: f64,
@@ -70,7 +70,7 @@ impl DlsVariableParams {
     }
 }
 
-/// `σ̂_min => λ²` of math-spec §8 (the λ² form).
+/// `σ̂_min => λ²` of theory §8 (the λ² form).
 pub fn damping_squared(sigma_min: f64, lambda_max: f64, epsilon: f64) -> f64 {
     if sigma_min >= epsilon {
         0.0

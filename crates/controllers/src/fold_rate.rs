@@ -27,7 +27,7 @@ impl FoldRateWorkspace {
 }
 
 /// `(J, axes, SVD of J̃, mode s) => c = ∂σ̃_s/∂s = ũ_sᵀ W dJ[ṽ_s] ṽ_s`: the rate of the mode's
-/// singular value along its own null direction (seed 001, Lemma 4.2, in the scaled metric).
+/// singular value along its own null direction (Mamunuzzaman and Mareczek (2023), Lemma 4.2, in the scaled metric).
 /// `c ≈ 0`: the null motion stays singular (Type-1, self-motion); `c ≠ 0`: it leaves the
 /// singular set (Type-2), and the tip moves by `σ̃_s s + ½ c s²` along ũ_s. `rows` are the
 /// task rows (6-vector indices) and `weights` their W entries.

@@ -457,7 +457,7 @@ impl IdealLoop {
     }
 }
 
-/// The stand-in scenarios of math-spec §6.5 on the NTU arm (ideal variant; positions given in
+/// The stand-in scenarios of theory §6.5 on the NTU arm (ideal variant; positions given in
 /// D-H frame 0 = link `base` and mapped to the world).
 pub mod stand_in {
     use nalgebra::{
@@ -517,7 +517,7 @@ pub mod stand_in {
 
     /// **B (boundary)**: from p0 = p* − 0.15 r̂ (q0 = (0, 128.625°, 0, −87.134°, 0, 48.509°)) out
     /// to the unreachable p* + `overshoot`·r̂ in 0.8 s and back in 0.8 s, at fixed
-    /// R* = [[1,0,0],[0,0,1],[0,−1,0]] (frame 0); p* = (0.65, 0, 0), r̂ = x0. math-spec default
+    /// R* = [[1,0,0],[0,0,1],[0,−1,0]] (frame 0); p* = (0.65, 0, 0), r̂ = x0. theory default
     /// overshoot 0.05 m.
     pub fn boundary(model: &RobotModel, overshoot: f64) -> Result<Scenario, ControllerError> {
         let w = frame0(model)?;
@@ -563,7 +563,7 @@ pub mod stand_in {
     /// p* = (−0.35, 0, 0.3) on the q1 = q3 = 0 branch (from x = −0.40, q ≈ (0, −9.6°, 0,
     /// −79.44°, 0, −0.96°), 0.75 s), then leave along y0 to y = +0.1 (0.75 s), fixed R*. At p*
     /// the singular direction u_s (v_y with ω_z) is aligned with the second leg: the null motion
-    /// must turn it by 90° (q1 → 90°, q3 → −90°; V from 0.4455 to 0, math-spec §6.3). Our
+    /// must turn it by 90° (q1 → 90°, q3 → −90°; V from 0.4455 to 0, theory §6.3). Our
     /// reconstruction of "starting from the q1 = q3 = 0 branch" (no IK solution of the y0 line
     /// itself lies on that branch).
     pub fn internal_aligned(model: &RobotModel) -> Result<Scenario, ControllerError> {

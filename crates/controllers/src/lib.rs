@@ -1,6 +1,6 @@
 //! Singularity-handling controllers for serial arms: the DLS family, singular value filtering,
-//! the singularity-consistent adjoint method, seed 001's virtual control, and operational-space
-//! control with seed 000's type-II handling.
+//! the singularity-consistent adjoint method, Mamunuzzaman and Mareczek's (2023) virtual control, and operational-space
+//! control with the type-II paper's type-II handling.
 //!
 //! Layered API (house style P5):
 //! * a **core function per method over plain matrices** (`dls::solve(J̃, ẋ̃, params, q̇)`,

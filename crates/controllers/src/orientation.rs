@@ -1,4 +1,4 @@
-//! Orientation error: the log map `e_o = log(R_d Rᵀ)^∨` (math-spec §5 allows it in place of
+//! Orientation error: the log map `e_o = log(R_d Rᵀ)^∨` (theory §5 allows it in place of
 //! Siciliano's `½ Σ n × n_d`).
 //!
 //! `e_o` is the rotation vector (axis · angle, world frame) that takes the current orientation

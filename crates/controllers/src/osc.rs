@@ -1,10 +1,10 @@
-//! Operational-space control (Khatib 1987), math-spec §5.
+//! Operational-space control (Khatib 1987), theory §5.
 //!
 //! `(J, L = chol(M), b, g, J̇q̇, F*) => τ = Jᵀ Λ (F* − J̇q̇) + b + g + Nᵀ τ_0`, with
 //! `Λ⁻¹ = J M⁻¹ Jᵀ`, `J̄ = M⁻¹ Jᵀ Λ`, `Nᵀ = I − Jᵀ J̄ᵀ`. This equals the textbook
 //! `τ = Jᵀ(Λ F* + μ + p) + Nᵀ τ_0` (`μ = J̄ᵀ b − Λ J̇q̇`, `p = J̄ᵀ g`) with b and g additionally
 //! compensated in joint space inside the null space (`τ_0 ← τ_0 + b + g`), which is what keeps a
-//! collapsed task from sagging (math-spec §5 pitfall); the two are identical when J is square
+//! collapsed task from sagging (theory §5 pitfall); the two are identical when J is square
 //! and invertible (Nᵀ = 0).
 //!
 //! **Λ is never formed by inverting Λ⁻¹ near a singularity**: M⁻¹Jᵀ is solved with the

@@ -1,8 +1,8 @@
-//! Type-I baseline of seed 000: OSC with DLS damping of Λ⁻¹ (math-spec §8, last item [REC]).
+//! Type-I baseline of the type-II paper (IJARS 2019): OSC with DLS damping of Λ⁻¹ (theory §8, last item [REC]).
 //!
 //! `Λ̃⁻¹ = J̃ M⁻¹ J̃ᵀ = Q diag(e) Qᵀ  =>  Λ̃_λ = Q diag(e_i/(e_i² + λ²)) Qᵀ`,
 //! `τ = J̃ᵀ Λ̃_λ W(F* − J̇q̇) + b + g`, so the task acceleration is `Q diag(e²/(e² + λ²)) Qᵀ F̃*`.
-//! λ follows the variable law of math-spec §8 on the scaled σ̃_min (the λ² form):
+//! λ follows the variable law of theory §8 on the scaled σ̃_min (the λ² form):
 //! `λ² = (1 − (σ̃_min/ε)²) λ_max²` below ε, 0 above. λ is in the units of the eigenvalues of
 //! the scaled Λ̃⁻¹ (1/(kg·m²) for revolute joints).
 
@@ -22,7 +22,7 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OscDlsParams {
-    /// λ_max (units of the Λ̃⁻¹ eigenvalues). Default 0.1 [STAND-IN, math-spec §6.5].
+    /// λ_max (units of the Λ̃⁻¹ eigenvalues). Default 0.1 [STAND-IN, theory §6.5].
     pub lambda_max: f64,
     /// ε on the scaled σ̃_min. Default 0.05 [STAND-IN, §6.5].
     pub epsilon: f64,

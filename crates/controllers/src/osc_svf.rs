@@ -1,4 +1,4 @@
-//! Type-I baseline of seed 000: OSC on the singular-value-filtered Jacobian (math-spec §9).
+//! Type-I baseline of the type-II paper (IJARS 2019): OSC on the singular-value-filtered Jacobian (theory §9).
 //!
 //! `J̃_f = Ũ h(Σ̃) Ṽᵀ` (h of [`crate::svf::filter`], so every singular value is ≥ σ0) replaces
 //! J̃ in the OSC law, i.e. OSC of the "filtered arm": `Λ̃_f = (J̃_f M⁻¹ J̃_fᵀ)⁻¹` (Cholesky;
@@ -28,7 +28,7 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OscSvfParams {
-    /// Shape factor ν. Default 10 [math-spec §9 / §6.5].
+    /// Shape factor ν. Default 10 [theory §9 / §6.5].
     pub nu: f64,
     /// Minimum singular value σ0 (scaled σ units). Default 0.005 [§9 / §6.5].
     pub sigma0: f64,

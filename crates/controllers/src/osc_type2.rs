@@ -1,4 +1,4 @@
-//! Seed 000's type-II singularity handling for 3-1-2 arms (math-spec §6, Table-1
+//! The type-II paper's type-II singularity handling for 3-1-2 arms (theory §6, Table-1
 //! reconstruction §6.4 [REC]): boundary fold-back plus internal collapsed-Jacobian OSC with a
 //! null-space potential.
 //!
@@ -46,10 +46,10 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundaryJacobian {
-    /// J1 and Λ1 of the last configuration before the region (seed 000).
+    /// J1 and Λ1 of the last configuration before the region (the type-II paper (IJARS 2019)).
     #[default]
     LastFullRank,
-    /// The current J̃ with the radial singular direction removed (math-spec §6.2 alternative).
+    /// The current J̃ with the radial singular direction removed (theory §6.2 alternative).
     RadialCollapsed,
 }
 
@@ -62,7 +62,7 @@ pub enum Type2Variant {
     /// require ([`crate::osc_type2_need`]).
     #[default]
     Need,
-    /// The literal reconstruction of seed 000: σ-band state machine with fold-back and
+    /// The literal reconstruction of the type-II paper (IJARS 2019): σ-band state machine with fold-back and
     /// collapsed-Jacobian modes (this module).
     Paper,
 }
@@ -71,7 +71,7 @@ pub enum Type2Variant {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OscType2Params {
-    /// Which law. Default `need`; `paper` is seed 000's state machine. Fields marked
+    /// Which law. Default `need`; `paper` is the type-II paper's state machine. Fields marked
     /// *(paper)* are read only by `paper`, fields marked *(need)* only by `need`.
     pub variant: Type2Variant,
     /// *(need)* Width w of the soft knee of the reach projection (m). Default 0.001 [tuned on
@@ -104,7 +104,7 @@ pub struct OscType2Params {
     /// K_v on the angular velocity error (1/s); default = `k_v`.
     pub k_v_orientation: Option<f64>,
     /// *(paper)* ε_b: boundary region when the analysis' boundary indicator drops below it.
-    /// Default sin 5° = 0.0872 [STAND-IN, math-spec §6.1].
+    /// Default sin 5° = 0.0872 [STAND-IN, theory §6.1].
     pub epsilon_boundary: f64,
     /// ε_i: internal region when the scaled σ̃_min drops below it. Default 0.035
     /// [STAND-IN, §6.1].
@@ -129,7 +129,7 @@ pub struct OscType2Params {
     pub fold_back_target: f64,
     /// How far ahead the t2 search looks (s). Default 5.
     pub fold_back_horizon: f64,
-    /// Blend time from the path law back to the trajectory (s). Default 0.05 [math-spec §6.2].
+    /// Blend time from the path law back to the trajectory (s). Default 0.05 [theory §6.2].
     pub resume_blend: f64,
     /// Joint whose origin is the shoulder centre S. Default 0.
     pub shoulder_joint: usize,

@@ -1,5 +1,5 @@
 //! Geometric paths (no timing) and the saturated goal law that drives along them with bounded
-//! acceleration (math-spec §5, §6.2), used by the type-II boundary fold-back.
+//! acceleration (theory §5, §6.2), used by the type-II boundary fold-back.
 //!
 //! `(x, ẋ, x_goal) => F*`: `ẋ_des = (K_p/K_v)(x_goal − x)`, `ν = min(1, V_max/‖ẋ_des‖)`,
 //! `F* = −K_v (ẋ − ν ẋ_des)`; the commanded acceleration is bounded by `K_v (‖ẋ‖ + V_max)` and

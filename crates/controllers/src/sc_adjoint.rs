@@ -1,5 +1,5 @@
-//! Singularity-consistent (SC) adjoint-Jacobian method (Nenchev, Tsumaki, Uchiyama; seed 002),
-//! math-spec §10.
+//! Singularity-consistent (SC) adjoint-Jacobian method (Nenchev, Tsumaki, Uchiyama; Tsumaki et al. (1997)),
+//! theory §10.
 //!
 //! `(J̃ = ŨΣ̃Ṽᵀ square, ẋ_r) => q̇ = a·b·adj(Ĵ)·û`, with the velocity metric `T_u`
 //! (`Ĵ = T_u J`, `û = T_u ẋ_r/‖T_u ẋ_r‖`), so that `J q̇ = a·b·det(Ĵ)·(ẋ_r/‖·‖)`: the task
@@ -48,12 +48,12 @@ pub struct ScAdjointParams {
     /// ω_max of the metric T_u (rad/s). Default 2.0 [STAND-IN].
     pub omega_max: f64,
     /// η of T_u; `None` (default) = automatic: √2 for mixed translation+rotation commands, 1
-    /// for pure ones (seed 002).
+    /// for pure ones (Tsumaki et al. (1997)).
     pub eta: Option<f64>,
     /// Joint-velocity norm bound q̇_max of the b rule (rad/s); `None` (default) = the smallest
     /// joint velocity limit of the model.
     pub qd_max: Option<f64>,
-    /// Vicinity: scaled σ̃_min below this. Default 0.035 [STAND-IN, = ε_i of math-spec §6.1].
+    /// Vicinity: scaled σ̃_min below this. Default 0.035 [STAND-IN, = ε_i of theory §6.1].
     pub vicinity: f64,
     /// Exit the vicinity at `vicinity·hysteresis`. Default 1.2 [STAND-IN].
     pub hysteresis: f64,

@@ -36,12 +36,12 @@ pub enum Status {
     /// Regular tracking, but a joint velocity or torque limit scaled or clipped the command.
     Saturated,
     /// Type-II boundary handling: the trajectory was replaced by a geometric path back into
-    /// the regular region (math-spec §6.2).
+    /// the regular region (theory §6.2).
     BoundaryFoldBack,
     /// Type-II: fold-back finished, blending back onto the time-parametrised trajectory.
     Resuming,
     /// Type-II internal handling: OSC on the collapsed Jacobian `J_c = U_cᵀ J̃` plus the
-    /// null-space torque (math-spec §6.3).
+    /// null-space torque (theory §6.3).
     InternalCollapsed,
     /// SC / virtual control at the singular point: joints move, the end effector does not
     /// (or the command's singular component is realised by self-motion).

@@ -44,7 +44,7 @@ pub enum ControllerSpec {
     Pinv(PinvParams),
     /// Constant-λ DLS (Wampler), Cholesky.
     Dls(DlsParams),
-    /// Variable damping (λ² law of math-spec §8).
+    /// Variable damping (λ² law of theory §8).
     DlsVariable(DlsVariableParams),
     /// Nakamura–Hanafusa SR-inverse.
     SrInverse(SrInverseParams),
@@ -52,9 +52,9 @@ pub enum ControllerSpec {
     DlsSelective(DlsSelectiveParams),
     /// Singular value filtering (Colomé–Torras).
     Svf(SvfParams),
-    /// Singularity-consistent adjoint method (seed 002).
+    /// Singularity-consistent adjoint method (Tsumaki et al. (1997)).
     ScAdjoint(ScAdjointParams),
-    /// Seed 001's virtual control.
+    /// Mamunuzzaman and Mareczek's (2023) virtual control.
     VirtualControl(VirtualControlParams),
     /// Operational-space control (pseudo-inverse of Λ⁻¹).
     Osc(OscParams),
@@ -62,7 +62,7 @@ pub enum ControllerSpec {
     OscDls(OscDlsParams),
     /// OSC on the SVF-filtered Jacobian (type-I baseline).
     OscSvf(OscSvfParams),
-    /// Seed 000's type-II algorithm.
+    /// The type-II paper's type-II algorithm.
     OscType2(OscType2Params),
 }
 

@@ -1,4 +1,4 @@
-//! Singularity-robust inverse (Nakamura–Hanafusa 1986), math-spec §8:
+//! Singularity-robust inverse (Nakamura–Hanafusa 1986), theory §8:
 //! `J* = J̃ᵀ (J̃ J̃ᵀ + k I)⁻¹`, `k = k0 (1 − w/w0)²` for `w < w0`, else 0, with the scaled
 //! manipulability `w = √det(J̃ J̃ᵀ) = Π σ̃_i`.
 //!
@@ -18,7 +18,7 @@ use crate::ControllerError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SrInverseParams {
-    /// k0 (dimensionless, σ̃² units). Default 0.01 [STAND-IN, math-spec §12 case 10].
+    /// k0 (dimensionless, σ̃² units). Default 0.01 [STAND-IN, theory §12 case 10].
     pub k0: f64,
     /// w0: damping starts when the scaled manipulability drops below it. Default 0.01
     /// [STAND-IN, §12 case 10].

@@ -1,4 +1,4 @@
-//! Singular value filtering (Colomé–Torras 2015), math-spec §9:
+//! Singular value filtering (Colomé–Torras 2015), theory §9:
 //! `h(σ) = σ + 2σ0/(σ² + νσ + 2)`, `J̃_f⁺ = Σ ṽ_i ũ_iᵀ / h(σ̃_i)`.
 //!
 //! `(σ̃, ũ, ṽ, ẋ̃_r) => q̇ = J̃_f⁺ ẋ̃_r`. h(0) = σ0 and h ≥ σ0 when σ0ν < 2, so the gain is
@@ -21,7 +21,7 @@ use crate::ControllerError;
 #[serde(default, deny_unknown_fields)]
 pub struct SvfParams {
     /// Shape factor ν (dimensionless, larger = h hugs σ more closely). Default 10 [SRC-ish:
-    /// public Colomé–Torras implementation, math-spec §9].
+    /// public Colomé–Torras implementation, theory §9].
     pub nu: f64,
     /// Minimum singular value σ0 (scaled σ units). Default 0.005 [same provenance].
     pub sigma0: f64,

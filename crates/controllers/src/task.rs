@@ -1,7 +1,7 @@
 //! Task rows, unit scaling and tracking errors shared by every controller.
 //!
 //! The task Jacobian is the row selection of the 6×n world Jacobian `(v; ω)`. Scaling is
-//! `W = diag(1/L, 1/L, 1/L, 1, 1, 1)` restricted to the task rows (math-spec §2, §4.4):
+//! `W = diag(1/L, 1/L, 1/L, 1, 1, 1)` restricted to the task rows (theory §2, §4.4):
 //! every velocity-level method inverts `J̃ = W J` and maps `ẋ̃ = W ẋ`, so that `q̇ = J̃# ẋ̃` and
 //! thresholds apply to the scaled σ̃ of the analysis.
 

@@ -1,15 +1,15 @@
-//! Seed 001's virtual control (Mamunuzzaman–Mareczek 2023), math-spec §11:
+//! Mamunuzzaman and Mareczek's (2023) virtual control (Mamunuzzaman–Mareczek 2023), theory §11:
 //! `q̇ = Ṽ S*⁻¹ ζ`, `S* = diag(σ̃_1 … σ̃_{n−r}, 1 … 1)`.
 //!
 //! `(σ̃, ũ, ṽ, ẋ̃_r) => q̇`: the modes with σ̃_i ≥ ε are decoupled single integrators
 //! `ż_i = ζ_i = ũ_iᵀ ẋ̃_r` (eq. 13); the r modes with σ̃_i < ε (and the n − m null directions of
 //! a redundant task) get σ replaced by 1, and their components of ζ are free inputs that drive
 //! internal (null) motion (eq. 14). With `null_input = "align"` they descend the alignment
-//! potential of math-spec §6.3 (`ζ_null = −k_null Ṽ_nullᵀ ∇V`), which turns the singular
+//! potential of theory §6.3 (`ζ_null = −k_null Ṽ_nullᵀ ∇V`), which turns the singular
 //! direction away from the commanded motion at a Type-1 singularity; with `"none"` they are 0
 //! (the degenerate components are simply removed).
 //!
-//! Self-motion exists only at a Type-1 singularity (seed 001, Lemma 4.2). Each tick the smallest
+//! Self-motion exists only at a Type-1 singularity (Mamunuzzaman and Mareczek (2023), Lemma 4.2). Each tick the smallest
 //! mode is tested online: `c = ∂σ̃_s/∂s` along `q + s ṽ_s`, `c = ũ_sᵀ W dJ[ṽ_s] ṽ_s` (one
 //! directional Jacobian derivative). `|c| > type2_rate` means the null motion leaves the singular
 //! set (Type-2): no self-motion is reported, and the free component is driven only when the
@@ -44,7 +44,7 @@ pub enum NullInput {
 #[serde(default, deny_unknown_fields)]
 pub struct VirtualControlParams {
     /// ε: modes with scaled σ̃_i < ε count as singular (rank n − r). Default 0.035
-    /// [STAND-IN, = ε_i of math-spec §6.1].
+    /// [STAND-IN, = ε_i of theory §6.1].
     pub epsilon: f64,
     /// A singular mode becomes regular again above `epsilon·hysteresis`. Default 1.2 [STAND-IN].
     pub hysteresis: f64,

@@ -127,7 +127,7 @@ fn alignment_potential_gradient_matches_finite_differences() {
         );
     }
     assert!(v > 0.0 && v <= 0.5);
-    // V is 0.4455 at exact alignment on the q1 = q3 = 0 branch in the raw metric (math-spec
+    // V is 0.4455 at exact alignment on the q1 = q3 = 0 branch in the raw metric (theory
     // §4.3); in the scaled metric used here it is ½(ũ_s·ŷ)² with ũ_s ∝ W⁻¹u_s
     let q = qdeg(&[0.0, 0.0, 0.0, -90.0, 0.0, 0.0]);
     let y = Vector6::new(0.0, 0.0, -1.0, 0.0, 0.0, 0.0); // world −z = frame-0 y

@@ -1,4 +1,4 @@
-//! Pins the operational-space identities of math-spec §12 case 8 through the OSC core: the
+//! Pins the operational-space identities of theory §12 case 8 through the OSC core: the
 //! reference dynamics values, `J J̄ = I`, `J M⁻¹ Nᵀ = 0`, and the collapsed projector at the
 //! shoulder singularity (rank 1, null motion on joints 1 and 3); plus gravity compensation in
 //! joint space under a collapsed task (no sag while holding at the singular pose).

@@ -1,4 +1,4 @@
-//! Pins the singularity-consistent adjoint method (math-spec §10, §12 case 11): the adjugate
+//! Pins the singularity-consistent adjoint method (theory §10, §12 case 11): the adjugate
 //! numbers of the planar 2R, `J q̇ ∥ commanded direction` to 1e-9 at every step including the
 //! singular one, the passage through θ2 = 0 (natural motion with the EE folding back), and the
 //! three motion patterns (self-motion, escape/through, boundary motion) where §10 says.

@@ -1,4 +1,4 @@
-//! Pins the scalar laws of math-spec §12 case 10 (SVF h, DLS gain, variable damping λ²,
+//! Pins the scalar laws of theory §12 case 10 (SVF h, DLS gain, variable damping λ²,
 //! Nakamura–Hanafusa k) and the boundedness/continuity properties of the damped and filtered
 //! inverses as σ_min → 0 (core functions over synthetic SVDs, then the NTU arm).
 

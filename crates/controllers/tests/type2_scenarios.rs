@@ -1,5 +1,5 @@
-//! Pins seed 000's comparison, with the literal type-II reconstruction (`variant = "paper"`), on the NTU arm (ideal variant, ideal rigid-body loop, RK4 at
-//! 1 kHz, joint stops and limits on) with the stand-in scenarios of math-spec §6.5:
+//! Pins the type-II paper's comparison, with the literal type-II reconstruction (`variant = "paper"`), on the NTU arm (ideal variant, ideal rigid-body loop, RK4 at
+//! 1 kHz, joint stops and limits on) with the stand-in scenarios of theory §6.5:
 //! * B (boundary, 5 cm beyond reach and back): RMS osc_type2 < osc_svf < osc_dls; fold-back
 //!   reported in the window where the desired trajectory is outside the regular region;
 //! * I (y0 line, literal) and I' (x0 line): every method tracks (RMS < 0.1 mm); the collapsed
@@ -11,7 +11,7 @@
 //! * everywhere: no NaN, torques within the model's limits.
 //!
 //! Gains: K_p = 400 1/s², K_v = 40 1/s (task space, critically damped) for every controller;
-//! type-I parameters DLS λ_max = 0.1, ε = 0.05; SVF ν = 10, σ0 = 0.005 (math-spec §6.5).
+//! type-I parameters DLS λ_max = 0.1, ε = 0.05; SVF ν = 10, σ0 = 0.005 (theory §6.5).
 
 mod common;
 

@@ -1,7 +1,7 @@
 //! Pins the velocity-level controllers in the closed loop `q += q̇ dt`: every kind tracks a
 //! regular line on the NTU arm; approaching the boundary (scenario B) the DLS and SVF commands
 //! stay bounded before the limit scaling and never exceed the joint velocity limits after it;
-//! seed 001's virtual control produces null (internal) motion at the planar 3R's Type-1
+//! Mamunuzzaman and Mareczek's (2023) virtual control produces null (internal) motion at the planar 3R's Type-1
 //! singularity θ2 = π and lowers the alignment potential, and escapes at the Type-2 θ2 = 0.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Pins the math-spec §12 reference values (cases 1, 2, 4, 8) for forward kinematics, det J,
+//! Pins the theory §12 reference values (cases 1, 2, 4, 8) for forward kinematics, det J,
 //! singular values, M and g of the NTU-like arm, expressed in the D-H base frame 0.
 
 mod common;

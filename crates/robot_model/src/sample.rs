@@ -31,7 +31,7 @@ pub fn planar_urdf(lengths: &[f64]) -> String {
     s
 }
 
-/// The planar 2R with unit links (math-spec §12 case 11).
+/// The planar 2R with unit links (theory §12 case 11).
 pub fn planar_2r() -> RobotModel {
     planar(&[1.0, 1.0])
 }

@@ -155,7 +155,7 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
     }
     for [a, b] in &e.smaller_exit_error {
         if let (Some(ra), Some(rb)) = (get(a), get(b)) {
-            // both errors at the moment a leaves its handling mode (+20 ms), as in seed 000's
+            // both errors at the moment a leaves its handling mode (+20 ms), as in the type-II paper's
             // comparison with and without null-space motion
             match crate::run::exit_indices(&ra.trace, 0.02).next() {
                 None => fails.push(format!(

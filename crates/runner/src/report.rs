@@ -1,4 +1,4 @@
-//! Reports: PNG and SVG figures (plotters) and a markdown table, like seed 000's Figures 8, 10, 11.
+//! Reports: PNG and SVG figures (plotters) and a markdown table, like the type-II paper's Figures 8, 10, 11.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

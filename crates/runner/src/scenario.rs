@@ -211,7 +211,7 @@ pub struct Expectations {
     /// Per-controller RMS position error bounds (m), by label.
     #[serde(default)]
     pub max_rms_position_error_by: BTreeMap<String, f64>,
-    /// Labels in increasing RMS position error (seed 000's ranking claim).
+    /// Labels in increasing RMS position error (the type-II paper's ranking claim).
     #[serde(default)]
     pub ranking: Vec<String>,
     /// Every controller must finish without NaN and within limits.

@@ -1,5 +1,5 @@
 //! Embeds the NTU arm in a user's own rapier scene — a table with a few loose boxes — and
-//! drives it with the project's type-II operational-space controller (`osc_type2`, seed 000)
+//! drives it with the project's type-II operational-space controller (`osc_type2`, the type-II paper (IJARS 2019))
 //! along a straight line through the shoulder singular set s2 = 0 while the hand pushes a loose
 //! box along the table.
 //!
@@ -12,7 +12,7 @@
 //! the user's own `PhysicsWorld::step`). The controller is a `controllers::ControlStack`, the
 //! same tick `runner::run_one` runs (kinematics → singularity analysis → controller step).
 //!
-//! The path is math-spec §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
+//! The path is theory §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
 //! tool tip goes from (−0.30, 0, 0.3) to (−0.40, 0, 0.3) in 1.5 s (minimum jerk) at the fixed
 //! orientation R* = [[−1,0,0],[0,0,1],[0,1,0]], on the q1 = q3 = 0 branch; q2 passes through 0
 //! at x0 = −0.35. In the world (z up) that is a horizontal line along −x at height 0, 0.3 m to

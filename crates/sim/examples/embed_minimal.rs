@@ -6,7 +6,7 @@
 //! cargo run -p sim --example embed_minimal
 //! ```
 //!
-//! The controller is seed 000's type-II OSC (`osc_type2`); the goal is a 10 cm minimum-jerk
+//! The controller is the type-II paper's type-II OSC (`osc_type2`); the goal is a 10 cm minimum-jerk
 //! line from the arm's start pose across the shoulder singular set s2 = 0 (the path of
 //! `embed_in_scene.rs` without the box to push). `tests/tests/embed_minimal.rs` includes this
 //! file with `#[path]` and checks that the arm tracks the line.

@@ -75,7 +75,7 @@ fn rerun_web_viewer_shows_the_arm_and_the_singular_region() {
     let mcap = dir.join("boundary_osc_type2.mcap");
     singular(&[
         "run",
-        "scenarios/seed000_boundary.toml",
+        "scenarios/type2_boundary.toml",
         "--controller",
         "osc_type2",
         "--out",

@@ -1,4 +1,4 @@
-//! Benchmarks of the analysis stage on the NTU-like arm (math-spec §12 case 2 q for the fixed
+//! Benchmarks of the analysis stage on the NTU-like arm (theory §12 case 2 q for the fixed
 //! point): `analyze` cold (a pure function of J), `analyze` in continuation mode along a
 //! 1 kHz trajectory (the control loop), both with FK and J included, and the SVD kernels
 //! against nalgebra's.

@@ -1,11 +1,11 @@
-//! Adjugate and determinant: `(U, σ, V) => adj(J)` (math-spec §10) and LU determinants.
+//! Adjugate and determinant: `(U, σ, V) => adj(J)` (theory §10) and LU determinants.
 
 use nalgebra::DMatrix;
 
 use crate::Svd;
 
 /// `(U, σ, V) => adj(J)`: adjugate of a square matrix from its SVD,
-/// `adj(J) = det(U)·det(V) · V diag(∏_{j≠i} σ_j) Uᵀ` (math-spec §10), into `out` (n×n,
+/// `adj(J) = det(U)·det(V) · V diag(∏_{j≠i} σ_j) Uᵀ` (theory §10), into `out` (n×n,
 /// preallocated). Finite at singularities (rank n−1 gives the rank-1 `±(∏_{j<n} σ_j) v_n u_nᵀ`).
 ///
 /// det(U) and det(V) (±1) are computed by an in-place LU of each factor, using `out` as scratch,

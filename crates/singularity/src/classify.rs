@@ -1,7 +1,7 @@
 //! Classification of one configuration: regular / near-singular / singular, boundary vs
-//! internal, and the named 3-1-2 factors (math-spec §4.2, §6.1).
+//! internal, and the named 3-1-2 factors (theory §4.2, §6.1).
 //!
-//! Order of tests (math-spec §6.1): the boundary indicator first, then the internal test.
+//! Order of tests (theory §6.1): the boundary indicator first, then the internal test.
 //! * Region: `Singular` when the scaled rank is below min(m, n); else `NearSingular` when
 //!   σ̃_min < ε_i, the boundary indicator < ε_b, or (3-1-2 arms) a normalised factor < ε_b;
 //!   else `Regular`.
@@ -36,7 +36,7 @@ pub enum SingularityKind {
     Internal,
 }
 
-/// Named determinant factors of the 3-1-2 arm (math-spec §4.1).
+/// Named determinant factors of the 3-1-2 arm (theory §4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Factor {
     /// s2 (shoulder gimbal lock).

@@ -1,5 +1,5 @@
-//! Type-1 / Type-2 classification of a singular configuration (seed 001 Lemma 4.2 and the
-//! direction-rotation test, math-spec §4.3). Analysis-time code: allocates.
+//! Type-1 / Type-2 classification of a singular configuration (Mamunuzzaman and Mareczek (2023) Lemma 4.2 and the
+//! direction-rotation test, theory §4.3). Analysis-time code: allocates.
 //!
 //! At a corank-1 singular q with singular pair (u_s, v_s):
 //! * **(a) Lemma 4.2.** Φ = det J; g = ∇_qΦ · v_s. g = 0 on the singular set means null-space
@@ -12,7 +12,7 @@
 //! * **(b) Null step.** Along q ± h v_s, σ̃_min grows linearly (order 1) when the null motion
 //!   leaves the singular set (Type-2) and at second order or not at all when it stays (Type-1);
 //!   the order is estimated from h and h/2. The rotation of u_s after the step δ = 0.05 rad
-//!   (math-spec table) and the growth of σ_min are reported.
+//!   (theory table) and the growth of σ_min are reported.
 //!
 //! Verdict: Type-1 when (a) gives g ≈ 0 and (b) stays singular; Type-2 when (a) gives g ≠ 0 and
 //! (b) grows linearly; `Degenerate` when the Lemma is degenerate or the two tests disagree;
@@ -30,7 +30,7 @@ use crate::{AnalysisParams, TaskSpace};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllabilityType {
     /// Internal (self-)motion exists: null motion keeps the arm singular and can steer the
-    /// singular direction (seed 001 Type-1; e.g. the shoulder s2 = 0).
+    /// singular direction (Mamunuzzaman and Mareczek (2023) Type-1; e.g. the shoulder s2 = 0).
     Type1,
     /// No internal motion: null motion leaves the singular set (e.g. the wrist, the NTU-like
     /// boundary).
@@ -45,7 +45,7 @@ pub enum ControllabilityType {
 /// Tolerances and steps of [`controllability_with`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllabilityParams {
-    /// Null step δ of the direction-rotation test (rad). Default 0.05 (math-spec §4.3 table).
+    /// Null step δ of the direction-rotation test (rad). Default 0.05 (theory §4.3 table).
     pub null_step: f64,
     /// Step h of the growth-order estimate (rad); h/2 is used too. Default 1e-3: small enough
     /// for the linear term to dominate, large enough to stay far above rounding.
@@ -81,7 +81,7 @@ pub struct Controllability {
     pub singular_direction: DVector<f64>,
     /// ∇_q det J (square J only).
     pub det_gradient: Option<DVector<f64>>,
-    /// Lemma 4.2 value g = ∇_q det J · v_s (square J only; math-spec §4.3 column "∇Φ·v_6").
+    /// Lemma 4.2 value g = ∇_q det J · v_s (square J only; theory §4.3 column "∇Φ·v_6").
     pub lemma_value: Option<f64>,
     /// ∇_q σ̃_s: gradient of the signed smallest scaled singular value (1/rad).
     pub sigma_gradient: DVector<f64>,

@@ -1,5 +1,5 @@
-//! Seed 001's decoupled single-integrator representation at a singular configuration
-//! (math-spec §11).
+//! Mamunuzzaman and Mareczek's (2023) decoupled single-integrator representation at a singular configuration
+//! (theory §11).
 //!
 //! With the SVD J = U Σ Vᵀ of rank r (n − r vanishing singular values in the seed's notation,
 //! here `rank` nonvanishing), S = diag(σ_1 … σ_rank, 1 … 1) and the virtual control
@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::Svd;
 
-/// `(V, σ, ζ) => q̇ = V S⁻¹ ζ`, S = diag(σ_1 … σ_rank, 1 … 1) (seed 001 eq. 12): the joint
+/// `(V, σ, ζ) => q̇ = V S⁻¹ ζ`, S = diag(σ_1 … σ_rank, 1 … 1) (Mamunuzzaman and Mareczek (2023) eq. 12): the joint
 /// velocity of the virtual control ζ (n entries) into `qd` (n). Singular values at or below
 /// zero are also replaced by 1. No allocation, no panic: entries of `zeta` beyond n are
 /// ignored, missing ones read as 0, and `qd` is filled as far as it goes.
@@ -71,7 +71,7 @@ pub fn decoupled_rates(
     }
 }
 
-/// The SVD-free decoupling of Proposition 3.2 (seed 001).
+/// The SVD-free decoupling of Proposition 3.2 (Mamunuzzaman and Mareczek (2023)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decoupling {
     /// W* (m×m, orthonormal): columns 0..rank span R(J), the rest span N(Jᵀ).

@@ -17,12 +17,12 @@
 //! * [`svd_into`] (and [`svd_pair_into`], [`svd_pair_update_into`]): one-sided Jacobi SVD on
 //!   preallocated buffers with a deterministic sign convention;
 //! * [`ArmStructure`]: 3-1-2 arms detected from the geometry, with the closed-form
-//!   `det J = s2·c5·f1(q4)·f2(q4)` and the shoulder-centred blocks (math-spec §4.1);
-//! * [`adjugate_from_svd`]: adj(J) with the det(U)·det(V) sign (math-spec §10);
-//! * [`controllability`]: Type-1 / Type-2 by Lemma 4.2 and the null-step test (math-spec §4.3;
+//!   `det J = s2·c5·f1(q4)·f2(q4)` and the shoulder-centred blocks (theory §4.1);
+//! * [`adjugate_from_svd`]: adj(J) with the det(U)·det(V) sign (theory §10);
+//! * [`controllability`]: Type-1 / Type-2 by Lemma 4.2 and the null-step test (theory §4.3;
 //!   analysis-time, allocates);
-//! * [`decoupled_velocity`], [`decoupling`]: seed 001's decoupled single integrators and the
-//!   SVD-free (W*, K*) with the corrected K* (math-spec §11);
+//! * [`decoupled_velocity`], [`decoupling`]: Mamunuzzaman and Mareczek's (2023) decoupled single integrators and the
+//!   SVD-free (W*, K*) with the corrected K* (theory §11);
 //! * the analytic ∂J/∂q_k the controllability tests use is `kinematics::jacobian_derivative`.
 //!
 //! ```
@@ -34,7 +34,7 @@
 //! let params = AnalysisParams::for_model(&model);
 //! let mut kin = KinematicsData::new(&model);
 //! let mut data = SingularityData::new(&model, TaskSpace::planar());
-//! // θ2 = π: the arm folded back (seed 001, Type-1)
+//! // θ2 = π: the arm folded back (Mamunuzzaman and Mareczek (2023), Type-1)
 //! forward_kinematics(&model, &mut kin, &DVector::from_vec(vec![0.3, std::f64::consts::PI, 0.5]));
 //! tip_jacobian(&model, &mut kin);
 //! analyze(&model, &kin, &params, &mut data);

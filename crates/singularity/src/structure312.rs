@@ -1,5 +1,5 @@
 //! The 3-1-2 anthropomorphic structure: detection from the model geometry and the closed-form
-//! determinant factors `det J = s2·c5·f1(q4)·f2(q4)` (math-spec §4.1).
+//! determinant factors `det J = s2·c5·f1(q4)·f2(q4)` (theory §4.1).
 //!
 //! Geometry (joint indices 0-based, axes as lines at q = 0, root frame):
 //! * joints 0, 1, 2 (shoulder) have axes through one point S, the shoulder centre;
@@ -15,7 +15,7 @@
 //! * `f1 = ±det[e, S−W, f]`, constant + sinusoid of q4 (forearm axis through S: internal);
 //! * `f2 = −½ ∂‖W−S‖²/∂q4`, a sinusoid of q4 (arm straight: boundary),
 //!
-//! whose coefficients are computed once from the geometry. For the D-H template of math-spec
+//! whose coefficients are computed once from the geometry. For the D-H template of theory
 //! §3.2 these are `s2 = sin q2`, `c5 = cos q5`, `f1 = a4 + a3 c4 − d3 s4`,
 //! `f2 = (d3 d5 + a3 a4) s4 + (a4 d3 − a3 d5) c4`.
 
@@ -104,7 +104,7 @@ impl FactorValues {
     }
 }
 
-/// A detected 3-1-2 anthropomorphic arm (math-spec §3–4): D-H lengths and the closed-form
+/// A detected 3-1-2 anthropomorphic arm (theory §3–4): D-H lengths and the closed-form
 /// determinant factors. Joint indices are fixed: shoulder 0..3, elbow 3, wrist 4..6.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmStructure {

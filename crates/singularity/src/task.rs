@@ -56,7 +56,7 @@ impl TaskSpace {
     }
 }
 
-/// Thresholds and scales of the analysis (math-spec §4.4, §6.1; STAND-IN defaults).
+/// Thresholds and scales of the analysis (theory §4.4, §6.1; STAND-IN defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalysisParams {
     /// Characteristic length L (m) of the unit scaling W = diag(1/L,1/L,1/L,1,1,1); default
@@ -68,7 +68,7 @@ pub struct AnalysisParams {
     /// singular J, far below any σ̃ a controller acts on.
     pub rank_tolerance: f64,
     /// Near-singular region: scaled σ̃_min below this (dimensionless; STAND-IN ε_i = 0.035,
-    /// math-spec §6.1: reached at q2 ≈ 6° or q5 ≈ 80° on the stand-in arm).
+    /// theory §6.1: reached at q2 ≈ 6° or q5 ≈ 80° on the stand-in arm).
     pub near_singular_threshold: f64,
     /// Boundary region: boundary indicator below this (dimensionless; STAND-IN ε_b = sin 5° =
     /// 0.0872). Also the "near zero" threshold of each normalised 3-1-2 factor (within about 5°

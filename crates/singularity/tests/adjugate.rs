@@ -1,4 +1,4 @@
-//! Pins the SVD adjugate (math-spec §10): J·adj(J) = adj(J)·J = det(J)·I at random and singular
+//! Pins the SVD adjugate (theory §10): J·adj(J) = adj(J)·J = det(J)·I at random and singular
 //! q, equality with the cofactor adjugate (< 1e-12), the rank-1 form ±(∏_{j<n} σ_j) v_n u_nᵀ at
 //! rank n−1, and the det(U)·det(V) sign.
 

@@ -103,7 +103,7 @@ fn ideal_boundary_is_degenerate() {
     let c = data.report.classification;
     assert_eq!(c.kind, Some(SingularityKind::Boundary));
     assert!(c.names(Factor::ElbowBoundary) && c.names(Factor::ElbowInternal));
-    // q5 = 0 (math-spec §12 case 5): corank 2, 2-D null space containing the self-rotation
+    // q5 = 0 (theory §12 case 5): corank 2, 2-D null space containing the self-rotation
     let q = dv(&[0.2, 0.8, 0.1, 0.0, 0.0, 0.1]);
     let ctl = controllability(&model, &q, TaskSpace::full(), &params);
     assert_eq!(ctl.corank, 2);
@@ -157,7 +157,7 @@ fn random_regular_configurations_are_regular() {
 #[test]
 fn near_singular_band_and_thresholds() {
     let model = ntu_ideal();
-    // math-spec §6.1: σ̃_6 = 0.0287 at q2 = 5° (inside ε_i = 0.035), 0.0577 at 10°
+    // theory §6.1: σ̃_6 = 0.0287 at q2 = 5° (inside ε_i = 0.035), 0.0577 at 10°
     let (_, d5) = analysis(
         &model,
         TaskSpace::full(),
@@ -184,7 +184,7 @@ fn near_singular_band_and_thresholds() {
     );
     assert_close(d10.report.sigma_min_scaled, 0.0577, 5e-4, "σ̃ at q2 = 10°");
     assert_eq!(d10.report.classification.region, Region::Regular);
-    // raw vs scaled (math-spec §4.4): q = (0, 90°, 0, −5°, 0, 0)
+    // raw vs scaled (theory §4.4): q = (0, 90°, 0, −5°, 0, 0)
     let (_, d) = analysis(
         &model,
         TaskSpace::full(),
@@ -209,7 +209,7 @@ fn near_singular_band_and_thresholds() {
         1e-12,
         "boundary indicator = |s4|",
     );
-    // wrist band: σ_6 raw at q5 = 85° (math-spec §4.4 table)
+    // wrist band: σ_6 raw at q5 = 85° (theory §4.4 table)
     let (_, d) = analysis(
         &model,
         TaskSpace::full(),

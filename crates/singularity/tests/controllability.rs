@@ -1,4 +1,4 @@
-//! Pins the Type-1 / Type-2 tests (math-spec §4.3, §11): the planar 3R at θ2 = π (Type-1, null
+//! Pins the Type-1 / Type-2 tests (theory §4.3, §11): the planar 3R at θ2 = π (Type-1, null
 //! vector (−1, 0, 1)/√2) and θ2 = 0 (Type-2, (1, −2, 1)/√6), the §4.3 table numbers of the
 //! NTU arms (Lemma value, σ growth and u_s rotation after the 0.05 rad null step), and the
 //! analytic ∂J/∂q_k used by the Lemma against central differences.

@@ -1,4 +1,4 @@
-//! Pins seed 001's decoupling (math-spec §11): q̇ = V S⁻¹ ζ makes ż = ζ (decoupled single
+//! Pins Mamunuzzaman and Mareczek's (2023) decoupling (theory §11): q̇ = V S⁻¹ ζ makes ż = ζ (decoupled single
 //! integrators plus null motion), and the SVD-free (W*, K*) of Proposition 3.2 gives
 //! W*ᵀ J K* = diag(1, …, 1, 0, …, 0) on the planar 3R at θ2 = π and θ2 = 0, with the corrected K*
 //! of the erratum for the seed's own W*.

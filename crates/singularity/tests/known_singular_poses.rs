@@ -1,4 +1,4 @@
-//! Pins math-spec §12 cases 1, 3, 5, 6, 7, 9 and 11: singular values, ranks, singular
+//! Pins theory §12 cases 1, 3, 5, 6, 7, 9 and 11: singular values, ranks, singular
 //! directions (in D-H frame 0), determinant identities, the adjugate of the planar 2R and the
 //! classification at the known singular poses of the stand-in arms.
 
