@@ -3,7 +3,7 @@
 //! are in rapier too, so rapier's mass matrix equals the reduced model's to 1e-9 relative at
 //! random q, and a welded gripper's mesh touches an obstacle.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3};
@@ -26,7 +26,7 @@ fn share() -> Option<PathBuf> {
     found
 }
 
-fn load(share: &PathBuf, rel: &str, tip: &str, lock: &[(&str, f64)]) -> (UrdfSource, RobotModel) {
+fn load(share: &Path, rel: &str, tip: &str, lock: &[(&str, f64)]) -> (UrdfSource, RobotModel) {
     let path = share.join("example-robot-data/robots").join(rel);
     let mut src = UrdfSource::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
     let model = src

@@ -517,7 +517,7 @@ pub mod stand_in {
 
     /// **B (boundary)**: from p0 = p* − 0.15 r̂ (q0 = (0, 128.625°, 0, −87.134°, 0, 48.509°)) out
     /// to the unreachable p* + `overshoot`·r̂ in 0.8 s and back in 0.8 s, at fixed
-    /// R* = [[1,0,0],[0,0,1],[0,−1,0]] (frame 0); p* = (0.65, 0, 0), r̂ = x0. theory default
+    /// R* = `[[1,0,0],[0,0,1],[0,−1,0]]` (frame 0); p* = (0.65, 0, 0), r̂ = x0. theory default
     /// overshoot 0.05 m.
     pub fn boundary(model: &RobotModel, overshoot: f64) -> Result<Scenario, ControllerError> {
         let w = frame0(model)?;
@@ -534,7 +534,7 @@ pub mod stand_in {
     }
 
     /// **I (internal, along y0)**: the y0 line through p* = (−0.35, 0, 0.3) from y = −0.1 to
-    /// +0.1 in 1.5 s at fixed R* = [[−1,0,0],[0,0,1],[0,1,0]] (frame 0). Start: the IK solution
+    /// +0.1 in 1.5 s at fixed R* = `[[−1,0,0],[0,0,1],[0,1,0]]` (frame 0). Start: the IK solution
     /// at y = −0.1, q ≈ (89.66°, −19.47°, −91.0°, −86.18°, 19.52°, −3.94°) (every solution of
     /// this line has q1 ≈ ±90°: the singular direction has already been turned ⟂ y0 there).
     pub fn internal_y(model: &RobotModel) -> Result<Scenario, ControllerError> {

@@ -268,50 +268,6 @@ pub fn svd_apply(
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn jacobi_eigen_matches_reconstruction() {
-        let b = Matrix6::from_fn(|i, j| {
-            ((i * 7 + j * 3) % 5) as f64 - 1.7 + if i == j { 0.3 } else { 0.0 }
-        });
-        let a = b * b.transpose();
-        let mut vals = Vector6::zeros();
-        let mut vecs = Matrix6::zeros();
-        sym_eigen(&a, 6, &mut vals, &mut vecs);
-        let rec = vecs * Matrix6::from_diagonal(&vals) * vecs.transpose();
-        assert!((rec - a).norm() < 1e-12 * a.norm());
-        for i in 1..6 {
-            assert!(vals[i - 1] >= vals[i]);
-        }
-        // k < 6 block
-        let mut v4 = Vector6::zeros();
-        sym_eigen(&a, 4, &mut v4, &mut vecs);
-        let blk = a.fixed_view::<4, 4>(0, 0).into_owned();
-        let q = vecs.fixed_view::<4, 4>(0, 0).into_owned();
-        let rec = q
-            * nalgebra::Matrix4::from_diagonal(&v4.fixed_rows::<4>(0).into_owned())
-            * q.transpose();
-        assert!((rec - blk).norm() < 1e-12 * blk.norm());
-    }
-
-    #[test]
-    fn cholesky_solves() {
-        let b = Matrix6::from_fn(|i, j| {
-            ((i * 5 + j * 2) % 7) as f64 * 0.3 + if i == j { 2.0 } else { 0.0 }
-        });
-        let a = b * b.transpose();
-        let mut l = a;
-        assert!(cholesky(&mut l, 6));
-        let x = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.1, -0.7);
-        let mut y = a * x;
-        cholesky_solve(&l, 6, &mut y);
-        assert!((y - x).norm() < 1e-10);
-    }
-}
-
 /// `(J 6×6 column-major, ẋ, λ²) => q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ ẋ` on stack arrays (hand-rolled
 /// Cholesky; the hot path of the constant-damping DLS). Returns false (q̇ untouched) when
 /// `J Jᵀ + λ² I` is not positive definite.
@@ -376,4 +332,48 @@ pub fn damped_solve6(j: &[f64; 36], x: &[f64; 6], lambda_sq: f64, out: &mut [f64
         *o = s;
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jacobi_eigen_matches_reconstruction() {
+        let b = Matrix6::from_fn(|i, j| {
+            ((i * 7 + j * 3) % 5) as f64 - 1.7 + if i == j { 0.3 } else { 0.0 }
+        });
+        let a = b * b.transpose();
+        let mut vals = Vector6::zeros();
+        let mut vecs = Matrix6::zeros();
+        sym_eigen(&a, 6, &mut vals, &mut vecs);
+        let rec = vecs * Matrix6::from_diagonal(&vals) * vecs.transpose();
+        assert!((rec - a).norm() < 1e-12 * a.norm());
+        for i in 1..6 {
+            assert!(vals[i - 1] >= vals[i]);
+        }
+        // k < 6 block
+        let mut v4 = Vector6::zeros();
+        sym_eigen(&a, 4, &mut v4, &mut vecs);
+        let blk = a.fixed_view::<4, 4>(0, 0).into_owned();
+        let q = vecs.fixed_view::<4, 4>(0, 0).into_owned();
+        let rec = q
+            * nalgebra::Matrix4::from_diagonal(&v4.fixed_rows::<4>(0).into_owned())
+            * q.transpose();
+        assert!((rec - blk).norm() < 1e-12 * blk.norm());
+    }
+
+    #[test]
+    fn cholesky_solves() {
+        let b = Matrix6::from_fn(|i, j| {
+            ((i * 5 + j * 2) % 7) as f64 * 0.3 + if i == j { 2.0 } else { 0.0 }
+        });
+        let a = b * b.transpose();
+        let mut l = a;
+        assert!(cholesky(&mut l, 6));
+        let x = Vector6::new(1.0, -2.0, 0.5, 3.0, 0.1, -0.7);
+        let mut y = a * x;
+        cholesky_solve(&l, 6, &mut y);
+        assert!((y - x).norm() < 1e-10);
+    }
 }

@@ -392,9 +392,8 @@ fn solve6(
         Some(ch.inverse())
     };
     let lambda = match law {
-        LambdaInverse::Cholesky => chol_lambda(&lam_inv, &mut info).map(|x| {
+        LambdaInverse::Cholesky => chol_lambda(&lam_inv, &mut info).inspect(|_x| {
             info.rank = 6;
-            x
         }),
         LambdaInverse::Pseudo { rel_tol } => match chol_lambda(&lam_inv, &mut info) {
             // well conditioned: plain inverse (pivots ≥ a safe multiple of the floor)

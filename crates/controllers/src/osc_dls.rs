@@ -1,4 +1,4 @@
-//! Type-I baseline of the type-II paper (IJARS 2019): OSC with DLS damping of Λ⁻¹ (theory §8, last item [REC]).
+//! Type-I baseline of the type-II paper (IJARS 2019): OSC with DLS damping of Λ⁻¹ (theory §8, last item \[REC\]).
 //!
 //! `Λ̃⁻¹ = J̃ M⁻¹ J̃ᵀ = Q diag(e) Qᵀ  =>  Λ̃_λ = Q diag(e_i/(e_i² + λ²)) Qᵀ`,
 //! `τ = J̃ᵀ Λ̃_λ W(F* − J̇q̇) + b + g`, so the task acceleration is `Q diag(e²/(e² + λ²)) Qᵀ F̃*`.

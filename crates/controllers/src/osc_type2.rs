@@ -1,5 +1,5 @@
 //! The type-II paper's type-II singularity handling for 3-1-2 arms (theory §6, Table-1
-//! reconstruction §6.4 [REC]): boundary fold-back plus internal collapsed-Jacobian OSC with a
+//! reconstruction §6.4 \[REC\]): boundary fold-back plus internal collapsed-Jacobian OSC with a
 //! null-space potential.
 //!
 //! Every tick `(q, q̇, J, J̇q̇, M, b, g, SVD of J̃, x_d(t)) => τ`:
@@ -78,7 +78,7 @@ pub struct OscType2Params {
     /// our own random paths].
     pub reach_knee: f64,
     /// *(need)* Elbow indicator ι (|sin| of the elbow angle) the reach projection keeps the
-    /// desired wrist at. Default 0.02 [tuned].
+    /// desired wrist at. Default 0.02 (tuned).
     pub reach_indicator: f64,
     /// *(need)* Absolute floor of the filtered singular values h_i (scaled σ units).
     /// Default 0.005 [tuned; the SVF baseline's σ0].

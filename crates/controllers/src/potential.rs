@@ -1,4 +1,4 @@
-//! The singular-direction alignment potential of the type-II paper (IJARS 2019) (theory §6.3, [REC]) and its
+//! The singular-direction alignment potential of the type-II paper (IJARS 2019) (theory §6.3, \[REC\]) and its
 //! analytic gradient.
 //!
 //! `(J̃ = ŨΣ̃Ṽᵀ, S, d̂) => V = ½ Σ_{s∈S} (ũ_sᵀ d̂)² = ½ ‖d̂ − U_c U_cᵀ d̂‖², ∇_q V`.

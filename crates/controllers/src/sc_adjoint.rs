@@ -5,7 +5,7 @@
 //! (`Ĵ = T_u J`, `û = T_u ẋ_r/‖T_u ẋ_r‖`), so that `J q̇ = a·b·det(Ĵ)·(ẋ_r/‖·‖)`: the task
 //! direction is kept exactly everywhere, singular points included; only the speed changes.
 //!
-//! * **b rule** [REC]: `b = min(v_r/|det Ĵ|, q̇_max/‖adj(Ĵ) û‖)`, so the speed is exact away
+//! * **b rule** \[REC\]: `b = min(v_r/|det Ĵ|, q̇_max/‖adj(Ĵ) û‖)`, so the speed is exact away
 //!   from singularities and `‖q̇‖ ≤ q̇_max` near them.
 //! * **sign a**: `sign(det Ĵ)` outside the vicinity (σ̃_min < `vicinity`, exit at
 //!   `vicinity·hysteresis`), held constant inside it.

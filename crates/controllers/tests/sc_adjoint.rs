@@ -214,7 +214,7 @@ fn planar_2r_radial_command_passes_theta2_zero_and_folds_back() {
         .expect("θ2 must pass through 0");
     assert!(first_neg > 0);
     assert!(
-        st.iter().any(|s| *s == Status::SelfMotion),
+        st.contains(&Status::SelfMotion),
         "self-motion at the crossing"
     );
     // EE moved outward before, inward after (fold-back), joints never stopped
@@ -237,7 +237,7 @@ fn planar_2r_tangential_command_escapes_through_theta2_zero() {
     assert!(worst < 1e-9);
     assert!(qs.iter().any(|q| q[1] < 0.0), "θ2 must cross 0");
     assert!(
-        st.iter().any(|s| *s == Status::EscapeThrough),
+        st.contains(&Status::EscapeThrough),
         "statuses {:?}",
         st.iter()
             .map(|s| s.name())

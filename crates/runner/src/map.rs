@@ -240,14 +240,14 @@ where
             Some(slot) => FACTOR_COLORS[slot],
             None => {
                 let v = ((values[k] - lo) / span).clamp(0.0, 1.0);
-                ViridisRGB::get_color(v).into()
+                ViridisRGB::get_color(v)
             }
         };
         Rectangle::new([(xa, ya), (xa + dx, ya + dy)], color.filled())
     });
     chart.draw_series(cells).map_err(|e| e.to_string())?;
     for (slot, (name, color)) in FACTOR_NAMES.iter().zip(FACTOR_COLORS).enumerate() {
-        if marks.iter().any(|m| *m == Some(slot)) {
+        if marks.contains(&Some(slot)) {
             chart
                 .draw_series(std::iter::once(Circle::new(
                     (x0.to_degrees(), y0.to_degrees()),

@@ -257,7 +257,7 @@ fn header(
         fixed.push(w.parent_from_link);
     }
     for (i, o) in s.obstacles.iter().enumerate() {
-        frames.push(FrameEdge::new("world", &format!("env_{i}")));
+        frames.push(FrameEdge::new("world", format!("env_{i}")));
         fixed.push(obstacle_pose(&o.position, &o.rpy_deg));
     }
     let h = RecordingHeader {

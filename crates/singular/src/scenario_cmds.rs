@@ -25,7 +25,7 @@ pub struct RunArgs {
     pub scenario: PathBuf,
     #[command(flatten)]
     pub flags: crate::robot_args::RobotFlags,
-    /// MCAP output (default: the scenario's recording.path, else out/<scenario>_<controller>.mcap).
+    /// MCAP output (default: the scenario's recording.path, else `out/<scenario>_<controller>.mcap`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Do not write a recording.
@@ -190,10 +190,9 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
         })
     };
     let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
-        let b = ProgressBar::new(1000)
+        ProgressBar::new(1000)
             .with_style(bar_style())
-            .with_prefix(label.clone());
-        b
+            .with_prefix(label.clone())
     });
     let progress = |f: f64| {
         if let Some(b) = &bar {

@@ -406,7 +406,7 @@ fn is_input_error(e: &RecordError) -> bool {
 fn keep(rate: &RecordRate, offered: u64, run: &mut Run, t_ns: u64) -> bool {
     match *rate {
         RecordRate::EveryStep => true,
-        RecordRate::EveryNth(k) => (offered - 1) % u64::from(k.get()) == 0,
+        RecordRate::EveryNth(k) => (offered - 1).is_multiple_of(u64::from(k.get())),
         RecordRate::Hz(hz) => {
             let period_ns = ((1e9 / hz).round() as u64).max(1);
             let bucket = t_ns / period_ns;
@@ -421,7 +421,7 @@ fn keep(rate: &RecordRate, offered: u64, run: &mut Run, t_ns: u64) -> bool {
 }
 
 fn to_ns(t: f64) -> Result<u64, RecordError> {
-    if !(t.is_finite() && t >= 0.0 && t < MAX_TIME_S) {
+    if !(t.is_finite() && (0.0..MAX_TIME_S).contains(&t)) {
         return Err(RecordError::InvalidTime { t });
     }
     Ok((t * 1e9).round() as u64)
