@@ -162,29 +162,22 @@ fn share_dir(python: &Path) -> Option<PathBuf> {
         .then_some(share)
 }
 
-/// A deterministic uniform sample in [0, 1) (64-bit LCG), for reproducible random states.
-pub fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (*seed >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// `count` random vectors with entry `i` uniform in `[lower[i], upper[i]]`, each bound
 /// clipped to ±3 (continuous joints: ±3 rad).
 pub fn random_vectors(lower: &[f64], upper: &[f64], count: usize, seed: &mut u64) -> Vec<Vec<f64>> {
-    (0..count)
+    // the fuzzers' generator, continued from `seed` (which is advanced)
+    let mut rng = SplitMix(*seed);
+    let out = (0..count)
         .map(|_| {
             lower
                 .iter()
                 .zip(upper)
-                .map(|(&l, &u)| {
-                    let (lo, hi) = (l.max(-3.0), u.min(3.0));
-                    lo + (hi - lo) * lcg(seed)
-                })
+                .map(|(&l, &u)| rng.range(l.max(-3.0), u.min(3.0)))
                 .collect()
         })
-        .collect()
+        .collect();
+    *seed = rng.0;
+    out
 }
 
 /// Runs `tests/py/pinocchio_check.py` with the JSON `request` and returns its JSON reply;
