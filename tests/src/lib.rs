@@ -124,8 +124,9 @@ pub fn node_with_modules(test: &str) -> Option<(PathBuf, PathBuf)> {
 /// (`<site-packages>/cmeel.prefix/share`, which holds `example-robot-data/robots/...`): the
 /// package-path entry that resolves its `package://example-robot-data/...` URIs. Installs
 /// `tests/py/requirements.txt` when the package is missing (it has no Python module for
-/// [`python_with`] to probe); `None` when that fails.
-pub fn example_robot_data_share(python: &Path) -> Option<PathBuf> {
+/// [`python_with`] to probe); `None` (after a loud `SKIPPED` line) when that fails, and a panic
+/// instead under `SINGULAR_REQUIRE_PY=1`.
+pub fn example_robot_data_share(python: &Path, test: &str) -> Option<PathBuf> {
     let _guard = SETUP.lock().unwrap_or_else(|e| e.into_inner());
     let found = share_dir(python);
     if found.is_some() {
@@ -143,7 +144,15 @@ pub fn example_robot_data_share(python: &Path) -> Option<PathBuf> {
         ])
         .arg(&req)
         .status();
-    share_dir(python)
+    let found = share_dir(python);
+    if found.is_none() {
+        let msg = format!("SKIPPED: {test}: pip could not install example-robot-data");
+        if std::env::var("SINGULAR_REQUIRE_PY").as_deref() == Ok("1") {
+            panic!("{msg} and SINGULAR_REQUIRE_PY=1");
+        }
+        eprintln!("\n=========\n{msg}\n=========\n");
+    }
+    found
 }
 
 fn share_dir(python: &Path) -> Option<PathBuf> {

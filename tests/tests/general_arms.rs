@@ -14,13 +14,7 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
     let Some(python) = python_with(&["pinocchio"], what) else {
         return;
     };
-    let Some(share) = example_robot_data_share(&python) else {
-        let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(
-            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("\n=========\n{msg}\n=========\n");
+    let Some(share) = example_robot_data_share(&python, what) else {
         return;
     };
     let urdf = share.join("example-robot-data/robots").join(rel);

@@ -229,13 +229,7 @@ fn published_arms_agree_with_pinocchio_reduced_models() {
     let Some(python) = python_with(&["pinocchio", "numpy"], what) else {
         return;
     };
-    let Some(share) = example_robot_data_share(&python) else {
-        let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(
-            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("\n=========\n{msg}\n=========\n");
+    let Some(share) = example_robot_data_share(&python, what) else {
         return;
     };
     let robots = share.join("example-robot-data/robots");

@@ -14,16 +14,7 @@ use singular_tests::{example_robot_data_share, python_with, random_vectors};
 fn share() -> Option<PathBuf> {
     let what = "published_rapier";
     let python = python_with(&["pinocchio"], what)?;
-    let found = example_robot_data_share(&python);
-    if found.is_none() {
-        let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(
-            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("\n=========\n{msg}\n=========\n");
-    }
-    found
+    example_robot_data_share(&python, what)
 }
 
 fn load(share: &Path, rel: &str, tip: &str, lock: &[(&str, f64)]) -> (UrdfSource, RobotModel) {

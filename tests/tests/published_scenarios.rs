@@ -13,16 +13,7 @@ use singular_tests::{example_robot_data_share, python_with, workspace_root};
 fn share() -> Option<PathBuf> {
     let what = "published_scenarios";
     let python = python_with(&["pinocchio"], what)?;
-    let found = example_robot_data_share(&python);
-    if found.is_none() {
-        let msg = format!("SKIPPED: {what}: pip could not install example-robot-data");
-        assert!(
-            std::env::var("SINGULAR_REQUIRE_PY").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("\n=========\n{msg}\n=========\n");
-    }
-    found
+    example_robot_data_share(&python, what)
 }
 
 /// Runs every controller of `file`; returns, per label, (rms error m, contact steps).
