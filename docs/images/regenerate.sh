@@ -2,7 +2,11 @@
 # Regenerates the pictures in this folder:
 # - compare_boundary.png: the README's demo comparison plot (`singular compare --plots`);
 # - rerun_view.png: the demo's osc_type2 run in the Rerun web viewer with the shipped blueprint,
-#   rendered in headless Chromium by the browser test (SINGULAR_BLESS_IMAGES=1 copies it here).
+#   rendered in headless Chromium by the browser test (SINGULAR_BLESS_IMAGES=1 copies it here);
+# - foxglove_view.png: the same run in Lichtblick (the open-source continuation of Foxglove
+#   Studio) with crates/record/foxglove/singular_layout.json, at t = 1.0 s, in headless Chromium.
+#   Only when FOXGLOVE_WEB_DIR names a built Lichtblick web bundle (its `web/.webpack` after
+#   `yarn web:build:dev`); this repository does not build or ship the app.
 # Needs what .ci/run installs: target/pyvenv (tests/py/requirements.txt), tests/js/node_modules
 # (npm ci) and Debian's chromium.
 set -euo pipefail
@@ -11,3 +15,9 @@ out=target/images
 cargo run -q -p singular -- compare scenarios/type2_boundary.toml --plots "$out" >/dev/null
 cp "$out/compare.png" docs/images/compare_boundary.png
 SINGULAR_BLESS_IMAGES=1 cargo test -p singular --test view_browser -- --nocapture
+if [[ -n "${FOXGLOVE_WEB_DIR:-}" ]]; then
+  node tests/js/screenshot_foxglove.mjs "$FOXGLOVE_WEB_DIR" target/view-browser/boundary_osc_type2.mcap \
+    crates/record/foxglove/singular_layout.json docs/images/foxglove_view.png 240 1.0
+else
+  echo "FOXGLOVE_WEB_DIR not set: docs/images/foxglove_view.png left as it is" >&2
+fi

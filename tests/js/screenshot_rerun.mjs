@@ -9,30 +9,15 @@
 //   without those links, e.g. a blue box, gives 0);
 // - singular_pixels: pixels in the σ_min plot (the top-right cell) of the red singular-region
 //   overlay (230, 40, 40).
-import { chromium } from "playwright-core";
+import { hsv, launchChromium } from "./browser.mjs";
 import { PNG } from "pngjs";
 import { writeFile } from "node:fs/promises";
-import { mkdtempSync } from "node:fs";
-import { tmpdir } from "node:os";
-import { join } from "node:path";
 
 const [url, out, timeoutArg] = process.argv.slice(2);
 const timeoutS = Number(timeoutArg ?? 180);
 const W = 1600;
 const H = 1000;
 
-function hsv(r, g, b) {
-  const max = Math.max(r, g, b);
-  const min = Math.min(r, g, b);
-  const d = max - min;
-  let h = 0;
-  if (d > 0) {
-    if (max === r) h = 60 * (((g - b) / d) % 6);
-    else if (max === g) h = 60 * ((b - r) / d + 2);
-    else h = 60 * ((r - g) / d + 4);
-  }
-  return [(h + 360) % 360, max === 0 ? 0 : d / max, max / 255];
-}
 
 export function count(png) {
   const { width, height, data } = png;
@@ -58,26 +43,7 @@ export function count(png) {
   return { arm_pixels: arm, singular_pixels: singular, width, height };
 }
 
-// A fresh profile every run (playwright passes it as --user-data-dir).
-const profile = mkdtempSync(join(tmpdir(), "singular-chromium-"));
-const browser = await chromium.launchPersistentContext(profile, {
-  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
-  headless: true,
-  viewport: { width: W, height: H },
-  args: [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--ignore-gpu-blocklist",
-  ],
-});
+const browser = await launchChromium(W, H);
 const started = Date.now();
 let result = null;
 let shot = null;

@@ -15,6 +15,7 @@ CONTACT_TOTAL = 8
 
 def plot(title, paths):
     return {
+        "foxglovePanelTitle": title,
         "title": title,
         "paths": [
             {"value": v, "enabled": True, "timestampMethod": "receiveTime", "label": label}
@@ -55,6 +56,7 @@ def urdf_layer(instance, label, topic, order):
 
 def layout():
     three_d = {
+        "foxglovePanelTitle": "arm (visual geometry), desired tool frame, contacts",
         "followTf": "world",
         "followMode": "follow-pose",
         "scene": {"transforms": {"showLabel": False, "axisScale": 0.5}},
@@ -73,8 +75,8 @@ def layout():
             "environment": urdf_layer("environment", "environment (/env/robot_description)", "/env/robot_description", 3),
         },
         "cameraState": {
-            "perspective": True, "distance": 2.6, "phi": 60, "thetaOffset": 45,
-            "targetOffset": [0, 0, 0.4], "target": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
+            "perspective": True, "distance": 1.9, "phi": 60, "thetaOffset": 45,
+            "targetOffset": [0.3, 0, 0.3], "target": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
             "fovy": 45, "near": 0.01, "far": 5000,
         },
     }
@@ -94,7 +96,7 @@ def layout():
         "Plot!qd": plot("q-dot [rad/s]", joints("velocity")),
         "Plot!tau": plot("tau [N m]", joints("effort")),
         "Plot!force": plot("contact force [N]", [(f"/contacts/force.position[{CONTACT_TOTAL}]", "total")]),
-        "RosOut!log": {"searchTerms": [], "minLogLevel": 1, "topicToRender": "/log"},
+        "RosOut!log": {"foxglovePanelTitle": "mode log (/log)", "searchTerms": [], "minLogLevel": 1, "topicToRender": "/log"},
     }
     row = lambda a, b, pct=50: {"first": a, "second": b, "direction": "row", "splitPercentage": pct}
     col = lambda a, b, pct=50: {"first": a, "second": b, "direction": "column", "splitPercentage": pct}
@@ -105,7 +107,7 @@ def layout():
             col(row("Plot!q", "Plot!qd"), row("Plot!tau", "Plot!force")),
             34,
         ),
-        58,
+        52,
     )
     return {
         "configById": config,

@@ -1,0 +1,44 @@
+// What the two viewer screenshot scripts share: headless Debian Chromium with software rendering,
+// and the colour helper their pixel checks use.
+import { chromium } from "playwright-core";
+import { mkdtempSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+/** Hue (degrees), saturation and value (0..1) of an 8-bit RGB colour. */
+export function hsv(r, g, b) {
+  const max = Math.max(r, g, b);
+  const min = Math.min(r, g, b);
+  const d = max - min;
+  let h = 0;
+  if (d > 0) {
+    if (max === r) h = 60 * (((g - b) / d) % 6);
+    else if (max === g) h = 60 * ((b - r) / d + 2);
+    else h = 60 * ((r - g) / d + 4);
+  }
+  return [(h + 360) % 360, max === 0 ? 0 : d / max, max / 255];
+}
+
+/** Headless Chromium (`$CHROMIUM` or /usr/bin/chromium) with a fresh profile every run
+ * (playwright passes it as --user-data-dir), WebGL through SwiftShader. */
+export async function launchChromium(width, height) {
+  const profile = mkdtempSync(join(tmpdir(), "singular-chromium-"));
+  return chromium.launchPersistentContext(profile, {
+    executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+    headless: true,
+    viewport: { width, height },
+    args: [
+      "--headless",
+      "--no-sandbox",
+      "--disable-gpu",
+      "--disable-quic",
+      "--no-first-run",
+      "--disable-background-networking",
+      "--disable-component-update",
+      "--disable-sync",
+      "--use-angle=swiftshader",
+      "--enable-unsafe-swiftshader",
+      "--ignore-gpu-blocklist",
+    ],
+  });
+}
