@@ -215,6 +215,50 @@ const PUBLISHED: &[(&str, &str, usize, &[(&str, f64)])] = &[
         &[],
     ),
     ("asr_twodof_description/urdf/TwoDofs.urdf", "Tip", 2, &[]),
+    // Arms on mobile, legged and humanoid bases. These carry what CAD exporters write and
+    // Pinocchio loads: degenerate inertias on links that never move (b1's and anymal's bases,
+    // tiago's antennas), welded links whose own moments miss the triangle inequality inside a
+    // physical body (pr2's sensor mounts), and empty `<texture />` elements (iCub).
+    (
+        "pr2_description/urdf/pr2.urdf",
+        "r_gripper_tool_frame",
+        8,
+        &[],
+    ),
+    (
+        "tiago_description/robots/tiago.urdf",
+        "arm_tool_link",
+        8,
+        &[],
+    ),
+    (
+        "tiago_description/robots/tiago_dual.urdf",
+        "arm_left_tool_link",
+        8,
+        &[],
+    ),
+    ("icub_description/robots/icub.urdf", "r_hand", 10, &[]),
+    ("b1_description/urdf/b1-z1.urdf", "link06", 6, &[]),
+    (
+        "anymal_b_simple_description/robots/anymal-kinova.urdf",
+        "j2s6s200_end_effector",
+        6,
+        &[],
+    ),
+    (
+        "talos_data/robots/talos_reduced.urdf",
+        "arm_right_7_link",
+        9,
+        &[],
+    ),
+    ("centauro_description/urdf/centauro.urdf", "arm1_8", 7, &[]),
+    ("romeo_description/urdf/romeo.urdf", "l_wrist", 8, &[]),
+    (
+        "g1_description/urdf/g1_29dof_rev_1_0.urdf",
+        "left_wrist_yaw_link",
+        10,
+        &[],
+    ),
     (
         "finger_edu_description/robots/finger_edu.urdf",
         "finger_tip_link",

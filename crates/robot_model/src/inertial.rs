@@ -1,5 +1,15 @@
-//! `<inertial>` validation: finite numbers, mass ≥ 0, a positive semidefinite inertia that
-//! satisfies the triangle inequality, and massless frame links (mass 0 and inertia 0).
+//! `<inertial>` validation: finite numbers, mass ≥ 0, massless frame links (mass 0 and inertia
+//! 0), and whether an inertia is physical (positive semidefinite, triangle inequality).
+//!
+//! - A link that does not move (the root and links welded to it) is in no rigid body, so its
+//!   inertia is not used and not judged. This is how published arms on a legged or mobile base
+//!   load: their base inertias are often degenerate.
+//! - A moving link with a negative principal moment is an error naming the link.
+//! - A moving link whose moments violate the triangle inequality is judged by the composite rigid
+//!   body it ends up in (its chain link plus every link welded to it), which is what the
+//!   dynamics uses. If that body satisfies it, or misses it by at most
+//!   [`TRIANGLE_EXCESS_ACCEPTED`], the model loads with a note (`RobotModel::notes`);
+//!   otherwise it is an error naming the link.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -15,12 +25,13 @@ pub(crate) fn inertial_all_zero(i: &urdf_rs::Inertial) -> bool {
             .all(|&v| v == 0.0)
 }
 
-/// Validates an `<inertial>`: finite numbers, mass ≥ 0, inertia symmetric positive
-/// semidefinite with principal moments satisfying the triangle inequality. Returns the mass,
-/// the centre of mass in the link frame and the inertia about it in link-frame axes (the
-/// `<origin rpy>` rotation applied: I_link = R I Rᵀ), or `None` for a massless frame link
-/// (mass 0 and inertia 0, accepted as Pinocchio and Drake accept it). Mass 0 with a non-zero
-/// inertia is an error: nothing physical has rotational inertia without mass.
+/// Validates the numbers of an `<inertial>`: finite, mass ≥ 0. Returns the mass, the centre of
+/// mass in the link frame and the inertia about it in link-frame axes (the `<origin rpy>`
+/// rotation applied: I_link = R I Rᵀ), or `None` for a massless frame link (mass 0 and inertia
+/// 0, accepted as Pinocchio and Drake accept it). Mass 0 with a non-zero inertia is an error:
+/// nothing physical has rotational inertia without mass. Whether the inertia is physical (positive
+/// semidefinite, triangle inequality) is [`physical_violation`]'s question, asked by the caller
+/// of the rigid body the link ends up in.
 pub(crate) fn validate_inertial(
     ctx: &Ctx<'_>,
     link: &str,
@@ -54,29 +65,49 @@ pub(crate) fn validate_inertial(
     let i = Matrix3::new(
         t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
     );
+    let origin = pose_to_iso(&inertial.origin);
+    let r = origin.rotation.to_rotation_matrix();
+    let inertia_link = r.matrix() * i * r.matrix().transpose();
+    Ok(Some((m, origin.translation.vector, inertia_link)))
+}
+
+/// How a rotational inertia (about the centre of mass) fails to be one a rigid body can have.
+pub(crate) enum Unphysical {
+    /// A negative principal moment: the mass matrix could lose positive definiteness.
+    NotPsd(String),
+    /// Principal moments A ≤ B ≤ C with A + B < C; `excess` is (C − A − B) / C. The mass matrix
+    /// stays positive definite, but no mass distribution has these moments.
+    Triangle { why: String, excess: f64 },
+}
+
+/// The largest triangle-inequality excess (C − A − B) / C of a composite rigid body that is
+/// accepted with a note: published models carry rounded inertias off by a few tenths of a
+/// percent (one shipped humanoid arm link by 0.18 %).
+pub(crate) const TRIANGLE_EXCESS_ACCEPTED: f64 = 0.01;
+
+/// Whether a rotational inertia (about the centre of mass) is unphysical: positive
+/// semidefinite and the triangle inequality of the principal moments, both to 1e-9 of its
+/// largest entry.
+pub(crate) fn physical_violation(i: &Matrix3<f64>) -> Option<Unphysical> {
     let scale = i.abs().max().max(1e-12);
     let tol = 1e-9 * scale;
     let eig = i.symmetric_eigenvalues();
     let (e0, e1, e2) = (eig[0], eig[1], eig[2]);
     if e0.min(e1).min(e2) < -tol {
-        return Err(ctx.invalid(
-            el(),
-            format!("<inertia> is not positive semidefinite (principal moments {e0:.6e}, {e1:.6e}, {e2:.6e})"),
-        ));
+        return Some(Unphysical::NotPsd(format!(
+            "<inertia> is not positive semidefinite (principal moments {e0:.6e}, {e1:.6e}, {e2:.6e})"
+        )));
     }
     let mut p = [e0, e1, e2];
     p.sort_by(|a, b| a.total_cmp(b));
     if p[0] + p[1] < p[2] - tol {
-        return Err(ctx.invalid(
-            el(),
-            format!(
+        return Some(Unphysical::Triangle {
+            why: format!(
                 "<inertia> violates the triangle inequality (principal moments {:.6e} + {:.6e} < {:.6e})",
                 p[0], p[1], p[2]
             ),
-        ));
+            excess: (p[2] - p[0] - p[1]) / p[2],
+        });
     }
-    let origin = pose_to_iso(&inertial.origin);
-    let r = origin.rotation.to_rotation_matrix();
-    let inertia_link = r.matrix() * i * r.matrix().transpose();
-    Ok(Some((m, origin.translation.vector, inertia_link)))
+    None
 }

@@ -177,9 +177,15 @@ pub struct RobotModel {
     pub(crate) tip: LinkId,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) reach: f64,
+    pub(crate) notes: Vec<String>,
 }
 
 impl RobotModel {
+    /// What the loader accepted with a remark (for example a link whose own inertia is
+    /// unphysical inside a physical composite body); `singular validate` prints them.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
     /// The robot's URDF name.
     pub fn name(&self) -> &str {
         &self.name

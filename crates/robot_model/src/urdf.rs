@@ -7,7 +7,9 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use urdf_rs::JointType;
 
 use crate::error::{Element, ModelError, Position};
-use crate::inertial::{inertial_all_zero, validate_inertial};
+use crate::inertial::{
+    inertial_all_zero, physical_violation, validate_inertial, Unphysical, TRIANGLE_EXCESS_ACCEPTED,
+};
 use crate::limits::limits_of;
 use crate::model::{Body, Joint, JointId, JointKind, Link, LinkId, RobotModel};
 use crate::off_chain::{weld_off_chain, ChainLink};
@@ -77,7 +79,8 @@ impl UrdfSource {
             position: Some(pos),
             message: one_line(&message),
         })?;
-        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Malformed {
+        let parse_text = blank_empty_textures(text);
+        let robot = urdf_rs::read_from_string(&parse_text).map_err(|e| ModelError::Malformed {
             source_name: source_name.to_string(),
             position: None,
             message: one_line(&e.to_string()),
@@ -128,6 +131,55 @@ impl RobotModel {
     ) -> Result<Self, ModelError> {
         compile(robot, source_name, None, options)
     }
+}
+
+/// `text` with every `<texture>` element that has no `filename` blanked out (spaces, newlines
+/// kept, so positions in error messages stay right). CAD exporters write `<texture />` inside
+/// materials; urdfdom (and so Pinocchio) ignores it, urdf-rs rejects it, and nothing here uses
+/// textures.
+fn blank_empty_textures(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains("<texture") {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut bytes = text.as_bytes().to_vec();
+    let mut from = 0;
+    while let Some(off) = text[from..].find("<texture") {
+        let start = from + off;
+        let after = start + "<texture".len();
+        from = after;
+        if !matches!(
+            text.as_bytes().get(after),
+            Some(b' ' | b'\t' | b'\r' | b'\n' | b'/' | b'>')
+        ) {
+            continue;
+        }
+        let Some(close) = text[after..].find('>') else {
+            break;
+        };
+        let tag_end = after + close + 1;
+        if text[start..tag_end].contains("filename") {
+            continue;
+        }
+        let end = if text[..tag_end].ends_with("/>") {
+            tag_end
+        } else {
+            match text[tag_end..].find("</texture>") {
+                Some(e) if !text[tag_end..tag_end + e].contains('<') => {
+                    tag_end + e + "</texture>".len()
+                }
+                _ => continue,
+            }
+        };
+        for b in &mut bytes[start..end] {
+            if *b != b'\n' {
+                *b = b' ';
+            }
+        }
+        from = end;
+    }
+    // every byte of a blanked range (a whole multi-byte character included) became a space, so
+    // this is still UTF-8
+    std::borrow::Cow::Owned(String::from_utf8(bytes).unwrap_or_else(|_| text.to_string()))
 }
 
 fn check_size(bytes: u64, source_name: &str) -> Result<(), ModelError> {
@@ -432,7 +484,13 @@ fn compile(
                 .iter()
                 .map(|w| (w.name.as_str(), w.body, w.body_from_link)),
         );
+    // (link, body, why its own moments miss the triangle inequality), judged after composition
+    let mut off_triangle: Vec<(&str, usize, String)> = Vec::new();
     for (name, body, body_from_link) in pieces {
+        // a link that does not move is in no body: its inertia is not used, so not judged
+        let Some(b) = body else {
+            continue;
+        };
         let ul = &robot.links[link_index[name]];
         let declared = match scan.and_then(|s| s.links_with_inertial.get(name)) {
             Some(&d) => d,
@@ -444,12 +502,34 @@ fn compile(
         let Some((mass, com, inertia)) = validate_inertial(&ctx, name, &ul.inertial)? else {
             continue;
         };
-        if let Some(b) = body {
-            let com_b = body_from_link * nalgebra::Point3::from(com);
-            let r = body_from_link.rotation.to_rotation_matrix();
-            let inertia_b = r.matrix() * inertia * r.matrix().transpose();
-            bodies[b.0].add(mass, com_b.coords, inertia_b);
+        match physical_violation(&inertia) {
+            Some(Unphysical::NotPsd(why)) => return Err(ctx.invalid(ctx.link_el(name), why)),
+            Some(Unphysical::Triangle { why, .. }) => off_triangle.push((name, b.0, why)),
+            None => {}
         }
+        let com_b = body_from_link * nalgebra::Point3::from(com);
+        let r = body_from_link.rotation.to_rotation_matrix();
+        let inertia_b = r.matrix() * inertia * r.matrix().transpose();
+        bodies[b.0].add(mass, com_b.coords, inertia_b);
+    }
+    let mut notes = Vec::new();
+    for (name, b, why) in off_triangle {
+        let joint = &joints[b].name;
+        let verdict = match physical_violation(&bodies[b].inertia_about_com) {
+            None => "it belongs to satisfies it".to_string(),
+            Some(Unphysical::Triangle { excess, .. }) if excess <= TRIANGLE_EXCESS_ACCEPTED => {
+                format!("it belongs to misses it by only {:.2} %", 100.0 * excess)
+            }
+            Some(Unphysical::Triangle { why: body_why, .. } | Unphysical::NotPsd(body_why)) => {
+                return Err(ctx.invalid(
+                    ctx.link_el(name),
+                    format!("{why}, and so does the rigid body of joint \"{joint}\" it belongs to: {body_why}"),
+                ))
+            }
+        };
+        notes.push(format!(
+            "link \"{name}\": {why}; accepted because the rigid body of joint \"{joint}\" {verdict}"
+        ));
     }
     if let (Some(last), Some(lj)) = (bodies.last(), joints.last()) {
         if last.mass <= 0.0 && last.inertia_about_com.trace() <= 0.0 {
@@ -485,5 +565,6 @@ fn compile(
         tip,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         reach,
+        notes,
     })
 }

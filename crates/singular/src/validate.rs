@@ -45,6 +45,9 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
                 model.link(model.tip()).name,
                 model.welded_links().len()
             );
+            for note in model.notes() {
+                println!("note: {note}");
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
