@@ -82,6 +82,9 @@ pub fn resolve_uri(
         _ => p.to_path_buf(),
     };
     if let Some(rest) = uri.strip_prefix("package://") {
+        // `package:///name/path` (an extra slash, as some xacro output has) means
+        // `package://name/path`, as Pinocchio's and urdfdom's path joining read it
+        let rest = rest.trim_start_matches('/');
         let (name, rest) = rest.split_once('/').unwrap_or((rest, ""));
         if name.is_empty() || rest.is_empty() {
             return Err(format!("\"{uri}\" is not of the form package://name/path"));

@@ -1,6 +1,7 @@
 //! Pins what published URDFs carry and Pinocchio loads: empty `<texture />` elements, degenerate
 //! inertias on links that never move, and rounded inertias inside a physical composite body;
-//! while unphysical moving bodies stay errors that name the link.
+//! `package:///` URIs with an extra slash, and binary STL meshes with a `solid` header (in the sim
+//! crate); while unphysical moving bodies stay errors that name the link.
 
 use robot_model::{ModelOptions, RobotModel};
 
@@ -88,4 +89,25 @@ fn unphysical_moving_bodies_stay_errors_naming_the_link() {
         "{e}"
     );
     assert!(e.contains("rigid body of joint \"j1\""), "{e}");
+}
+
+#[test]
+fn a_package_uri_with_an_extra_slash_resolves_like_the_plain_one() {
+    let root = std::env::temp_dir().join(format!("singular-quirks-{}", std::process::id()));
+    std::fs::create_dir_all(root.join("my_robot/meshes")).unwrap();
+    std::fs::create_dir_all(root.join("my_robot/urdf")).unwrap();
+    std::fs::write(root.join("my_robot/meshes/a.stl"), "solid a\nendsolid a\n").unwrap();
+    let urdf = root.join("my_robot/urdf/r.urdf");
+    let none = robot_model::PackagePath {
+        dirs: Vec::new(),
+        ros_package_path: false,
+    };
+    let plain = robot_model::resolve_uri("package://my_robot/meshes/a.stl", Some(&urdf), &none);
+    let extra = robot_model::resolve_uri("package:///my_robot/meshes/a.stl", Some(&urdf), &none);
+    assert_eq!(plain.clone().unwrap(), extra.unwrap());
+    assert!(plain.unwrap().is_file());
+    // still no package name at all is an error
+    let err = robot_model::resolve_uri("package:///", Some(&urdf), &none).unwrap_err();
+    assert!(err.contains("not of the form package://name/path"), "{err}");
+    std::fs::remove_dir_all(&root).ok();
 }

@@ -32,16 +32,20 @@ pub fn mesh_shape(
             "scale {scale:?} must be three finite non-zero numbers"
         ));
     }
-    let scene = mesh_loader::Loader::default()
-        .merge_meshes(true)
-        .load(path)
-        .map_err(|e| {
-            format!(
-                "cannot read {}: {}",
-                path.display(),
-                e.to_string().replace('\n', " ")
-            )
-        })?;
+    let cannot_read = |e: std::io::Error| {
+        format!(
+            "cannot read {}: {}",
+            path.display(),
+            e.to_string().replace('\n', " ")
+        )
+    };
+    let scene = match binary_stl_with_solid_header(path).map_err(cannot_read)? {
+        Some(bytes) => mesh_loader::stl::from_slice(&bytes).map_err(cannot_read)?,
+        None => mesh_loader::Loader::default()
+            .merge_meshes(true)
+            .load(path)
+            .map_err(cannot_read)?,
+    };
     let mut vertices: Vec<Vector> = Vec::new();
     let mut indices: Vec<[u32; 3]> = Vec::new();
     for m in &scene.meshes {
@@ -81,5 +85,99 @@ pub fn mesh_shape(
         }),
         MeshCollision::TriMesh => SharedShape::trimesh(vertices, indices)
             .map_err(|e| format!("{}: not a valid triangle mesh: {e}", path.display())),
+    }
+}
+
+/// A binary STL file whose 80-byte header starts with `solid` (as many CAD exporters write it),
+/// with that word blanked so the reader takes it as binary; `None` for any other file.
+///
+/// The size decides: a binary STL is exactly 84 + 50 n bytes, n being the triangle count at
+/// byte 80. `mesh-loader` goes by the leading `solid` and fails on such files.
+fn binary_stl_with_solid_header(path: &Path) -> std::io::Result<Option<Vec<u8>>> {
+    let is_stl = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    if !is_stl {
+        return Ok(None);
+    }
+    let mut bytes = std::fs::read(path)?;
+    let starts_solid = bytes
+        .iter()
+        .skip_while(|b| b.is_ascii_whitespace())
+        .take(5)
+        .eq(b"solid".iter());
+    let Some(count) = bytes.get(80..84) else {
+        return Ok(None);
+    };
+    let triangles = u32::from_le_bytes([count[0], count[1], count[2], count[3]]) as u64;
+    if !starts_solid || 84 + 50 * triangles != bytes.len() as u64 {
+        return Ok(None);
+    }
+    for b in &mut bytes[..80] {
+        *b = b' ';
+    }
+    Ok(Some(bytes))
+}
+
+#[cfg(test)]
+mod tests {
+    //! Pins that binary STL files whose header starts with `solid` load, as binary.
+    use super::*;
+
+    /// A binary STL of one tetrahedron with `header` as its first bytes. Its faces are repeated
+    /// to 13 triangles, so the count's first byte is a carriage return, which is what makes
+    /// `mesh-loader` read a `solid` header as an ASCII file that then breaks.
+    fn tetrahedron_stl(header: &[u8]) -> Vec<u8> {
+        let p = [
+            [0.0f32, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let faces: Vec<[usize; 3]> = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+            .into_iter()
+            .cycle()
+            .take(13)
+            .collect();
+        let mut bytes = vec![b' '; 80];
+        bytes[..header.len()].copy_from_slice(header);
+        bytes.extend_from_slice(&(faces.len() as u32).to_le_bytes());
+        for f in faces {
+            bytes.extend_from_slice(&[0u8; 12]);
+            for i in f {
+                for c in p[i] {
+                    bytes.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            bytes.extend_from_slice(&[0u8; 2]);
+        }
+        bytes
+    }
+
+    #[test]
+    fn binary_stl_with_a_solid_header_loads() {
+        let dir = std::env::temp_dir().join(format!("singular-stl-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, header) in [
+            ("plain.stl", &b"binary"[..]),
+            ("solid.stl", &b"solid foot"[..]),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, tetrahedron_stl(header)).unwrap();
+            let shape = mesh_shape(&path, [1.0; 3], MeshCollision::ConvexHull)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let hull = shape.as_convex_polyhedron().expect("a convex hull");
+            assert_eq!(hull.points().len(), 4, "{name}");
+        }
+        // an ASCII STL still goes to the ASCII reader
+        let ascii = dir.join("ascii.stl");
+        std::fs::write(
+            &ascii,
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n",
+        )
+        .unwrap();
+        assert!(binary_stl_with_solid_header(&ascii).unwrap().is_none());
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
