@@ -73,7 +73,7 @@ fn killed_run_keeps_closed_chunks() {
     drive(&mut rec, &steps[..750]).unwrap();
     // Simulate SIGKILL: no finish, no drop.
     std::mem::forget(rec);
-    let bytes = bytes_handle.borrow().clone();
+    let bytes = bytes_handle.lock().unwrap().clone();
     assert!(mcap::Summary::read(&bytes).is_err() || mcap::Summary::read(&bytes).unwrap().is_none());
 
     let mut last_joint_state = None;

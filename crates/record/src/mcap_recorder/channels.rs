@@ -35,6 +35,27 @@ pub(super) struct Channels {
     pub log: Chan,
 }
 
+impl Channels {
+    /// (channel id, topic) of every channel, for the writer thread's errors.
+    pub(super) fn sample_topics(&self) -> Vec<(u16, &'static str)> {
+        let mut chans = vec![
+            self.robot_description,
+            self.tf,
+            self.joint_states,
+            self.singularity.0,
+            self.singularity_scaled.0,
+            self.tracking_error.0,
+            self.contact_force.0,
+            self.contact_markers,
+            self.contact_points,
+            self.health.0,
+            self.log,
+        ];
+        chans.extend(self.env_description);
+        chans.iter().map(|c| (c.id, c.topic)).collect()
+    }
+}
+
 /// A closure-free error builder for writer failures on `target`.
 pub(super) fn mcap_err(target: &str, what: &str) -> impl FnOnce(mcap::McapError) -> RecordError {
     let target = target.to_owned();
@@ -188,9 +209,22 @@ fn add_foxglove_schema<T: Encode, W: Write + Seek>(
         })
 }
 
+/// Where a topic's messages go: the [`mcap::Writer`] itself (during `begin`) or the batch of the
+/// writer thread (every sample).
+pub(super) trait MsgSink {
+    /// Writes (or queues) one message on a registered channel.
+    fn write_message(&mut self, header: &MessageHeader, data: &[u8]) -> mcap::McapResult<()>;
+}
+
+impl<W: Write + Seek> MsgSink for mcap::Writer<W> {
+    fn write_message(&mut self, header: &MessageHeader, data: &[u8]) -> mcap::McapResult<()> {
+        self.write_to_known_channel(header, data)
+    }
+}
+
 /// Writes one message on `ch` at `t_ns` (log time = publish time) and advances its sequence.
-pub(super) fn write_msg<W: Write + Seek>(
-    w: &mut mcap::Writer<W>,
+pub(super) fn write_msg<S: MsgSink + ?Sized>(
+    w: &mut S,
     target: &str,
     ch: &mut Chan,
     t_ns: u64,
@@ -202,7 +236,7 @@ pub(super) fn write_msg<W: Write + Seek>(
         log_time: t_ns,
         publish_time: t_ns,
     };
-    w.write_to_known_channel(&header, data)
+    w.write_message(&header, data)
         .map_err(|source| RecordError::Mcap {
             target: target.to_owned(),
             what: ch.topic.to_owned(),

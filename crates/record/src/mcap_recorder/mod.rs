@@ -16,6 +16,7 @@ mod topic_joint_states;
 mod topic_log;
 mod topic_series;
 mod topic_tf;
+mod writer_thread;
 
 pub use durable::partial_path;
 pub use options::{McapOptions, RecordRate};

@@ -5,7 +5,7 @@ use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use super::channels::register;
+use super::channels::{register, MsgSink};
 use super::durable::{file_finalizer, partial_path, Finalizer};
 use super::run_header::{validate_header, write_descriptions, write_run_description};
 use super::topic_contacts::ContactTopics;
@@ -16,6 +16,7 @@ use super::topic_series::{
     tracking_values, SeriesTopic,
 };
 use super::topic_tf::TfTopic;
+use super::writer_thread::WriterThread;
 use super::{McapOptions, RecordRate};
 use crate::schemas::LIBRARY;
 use crate::{LogLevel, RecordError, RecordSummary, Recorder, RecordingHeader, Sample};
@@ -60,7 +61,10 @@ enum Phase {
 /// `log_time = publish_time =` simulation time in ns. Nothing in the file depends on the wall
 /// clock.
 pub struct McapRecorder<W: Write + Seek> {
+    /// The MCAP writer while the recorder is open and after the writer thread handed it back.
     writer: Option<mcap::Writer<W>>,
+    /// From `begin` to `finish`: the thread that owns the writer.
+    pipe: Option<WriterThread<W>>,
     sink: Option<W>,
     finalizer: Option<Finalizer<W>>,
     target: String,
@@ -119,6 +123,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             })?;
         Ok(Self {
             writer: Some(writer),
+            pipe: None,
             sink: None,
             finalizer: None,
             target,
@@ -140,6 +145,13 @@ impl<W: Write + Seek> McapRecorder<W> {
     /// automatically on simulation time.
     pub fn flush(&mut self) -> Result<(), RecordError> {
         self.check_writable()?;
+        if let Some(pipe) = self.pipe.as_mut() {
+            pipe.push_flush();
+            if !pipe.send(true) || pipe.failed() {
+                return Err(self.thread_error());
+            }
+            return Ok(());
+        }
         let res = match self.writer.as_mut() {
             Some(w) => w.flush(),
             None => return Err(self.err_finished()),
@@ -178,7 +190,26 @@ impl<W: Write + Seek> McapRecorder<W> {
         }
     }
 
-    fn begin_inner(&mut self, header: &RecordingHeader) -> Result<Box<Run>, RecordError> {
+    /// Stops a failed (or vanished) writer thread, keeps its writer for the best-effort finish
+    /// of `Drop`, marks the recorder failed and returns the thread's error.
+    fn thread_error(&mut self) -> RecordError {
+        self.phase = Phase::Failed;
+        let (writer, error) = match self.pipe.take() {
+            Some(pipe) => pipe.join(),
+            None => (None, None),
+        };
+        if writer.is_some() {
+            self.writer = writer;
+        }
+        error.unwrap_or_else(|| RecordError::AfterFailure {
+            target: self.target.clone(),
+        })
+    }
+
+    fn begin_inner(
+        &mut self,
+        header: &RecordingHeader,
+    ) -> Result<(Box<Run>, Vec<(u16, &'static str)>), RecordError> {
         validate_header(header)?;
         let target = self.target.clone();
         let rate_text = self.options.rate_text();
@@ -189,7 +220,8 @@ impl<W: Write + Seek> McapRecorder<W> {
         let mut ch = register(w, header, &target)?;
         let mut buf = Vec::new();
         write_descriptions(w, header, &mut ch, &target, &mut buf)?;
-        Ok(Box::new(Run {
+        let topics = ch.sample_topics();
+        let run = Box::new(Run {
             tf: TfTopic::new(ch.tf, header),
             joint_states: JointStatesTopic::new(ch.joint_states, &header.joint_names),
             singularity: SeriesTopic::new(ch.singularity),
@@ -212,11 +244,12 @@ impl<W: Write + Seek> McapRecorder<W> {
             last_bucket: None,
             last_flush_ns: 0,
             decided_ns: None,
-        }))
+        });
+        Ok((run, topics))
     }
 }
 
-impl<W: Write + Seek> Recorder for McapRecorder<W> {
+impl<W: Write + Seek + Send + 'static> Recorder for McapRecorder<W> {
     fn begin(&mut self, header: &RecordingHeader) -> Result<(), RecordError> {
         self.check_writable()?;
         if matches!(self.phase, Phase::Begun(_)) {
@@ -225,9 +258,21 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             });
         }
         match self.begin_inner(header) {
-            Ok(run) => {
-                self.phase = Phase::Begun(run);
-                Ok(())
+            Ok((run, topics)) => {
+                let Some(writer) = self.writer.take() else {
+                    return Err(self.err_finished());
+                };
+                match WriterThread::spawn(writer, &self.target, topics) {
+                    Ok(pipe) => {
+                        self.pipe = Some(pipe);
+                        self.phase = Phase::Begun(run);
+                        Ok(())
+                    }
+                    Err(e) => {
+                        self.phase = Phase::Failed;
+                        Err(e)
+                    }
+                }
             }
             Err(e) => {
                 // A header problem leaves nothing written; an I/O problem poisons the file.
@@ -251,9 +296,12 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError> {
         self.check_writable()?;
+        if self.pipe.as_ref().is_some_and(WriterThread::failed) {
+            return Err(self.thread_error());
+        }
         let t_ns = to_ns(sample.t)?;
         let Self {
-            writer,
+            pipe,
             target,
             options,
             phase,
@@ -279,22 +327,27 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     return Ok(false);
                 }
             }
-            let Some(w) = writer.as_mut() else {
+            let Some(w) = pipe.as_mut() else {
                 return Err(RecordError::AlreadyFinished {
                     target: target.clone(),
                 });
             };
             write_sample(w, target, options, &mut run, sample, t_ns)?;
+            let mut handed_over = true;
             if let Some(dt) = options.flush_interval_s {
                 let interval_ns = (dt * 1e9).round() as u64;
                 if t_ns >= run.last_flush_ns.saturating_add(interval_ns) {
                     run.last_flush_ns = t_ns;
-                    w.flush().map_err(|source| RecordError::Mcap {
-                        target: target.clone(),
-                        what: "flush".to_owned(),
-                        source,
-                    })?;
+                    // Waits until the chunk is closed and the sink flushed, so a killed run
+                    // loses at most `flush_interval_s`, as with a synchronous writer.
+                    w.push_flush();
+                    handed_over = w.send(true);
                 }
+            }
+            if !(handed_over && w.maybe_send()) {
+                return Err(RecordError::AfterFailure {
+                    target: target.clone(),
+                });
             }
             Ok(true)
         });
@@ -304,13 +357,18 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 *phase = Phase::Begun(run);
                 Ok(())
             }
-            Err(e) => {
-                *phase = if is_input_error(&e) {
-                    Phase::Begun(run)
-                } else {
-                    Phase::Failed
-                };
+            Err(e) if is_input_error(&e) => {
+                *phase = Phase::Begun(run);
                 Err(e)
+            }
+            Err(e) => {
+                *phase = Phase::Failed;
+                // The writer thread's own error says more than "gone".
+                let thread = self.thread_error();
+                Err(match e {
+                    RecordError::AfterFailure { .. } => thread,
+                    other => other,
+                })
             }
         }
     }
@@ -319,14 +377,21 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         self.check_writable()?;
         let target = self.target.clone();
         let t_ns = to_ns(t)?;
-        let (Phase::Begun(run), Some(w)) = (&mut self.phase, self.writer.as_mut()) else {
+        if self.pipe.as_ref().is_some_and(WriterThread::failed) {
+            return Err(self.thread_error());
+        }
+        let (Phase::Begun(run), Some(w)) = (&mut self.phase, self.pipe.as_mut()) else {
             return Err(RecordError::NotStarted { target });
         };
         let res = run.log.write(w, &target, t_ns, level, text, &mut run.buf);
         if res.is_err() {
             self.phase = Phase::Failed;
+            return res;
         }
-        res
+        if !w.maybe_send() {
+            return Err(self.thread_error());
+        }
+        Ok(())
     }
 
     fn finish(&mut self) -> Result<RecordSummary, RecordError> {
@@ -340,6 +405,17 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 return Err(RecordError::AfterFailure { target });
             }
             Phase::Open | Phase::Begun(_) => {}
+        }
+        if let Some(pipe) = self.pipe.take() {
+            let (writer, error) = pipe.join();
+            if writer.is_some() {
+                self.writer = writer;
+            }
+            if let Some(e) = error {
+                self.phase = Phase::Failed;
+                drop(self.writer.take());
+                return Err(e);
+            }
         }
         let Some(mut writer) = self.writer.take() else {
             return Err(RecordError::AlreadyFinished { target });
@@ -386,6 +462,9 @@ impl<W: Write + Seek> Drop for McapRecorder<W> {
     /// MCAP summary so the file is indexed, ignoring errors. The file keeps its `.partial` name,
     /// because the run did not end through `finish`.
     fn drop(&mut self) {
+        if let Some(pipe) = self.pipe.take() {
+            self.writer = pipe.join().0;
+        }
         if let Some(mut w) = self.writer.take() {
             let _ = w.finish();
         }
@@ -471,8 +550,8 @@ fn check_shape(run: &Run, s: &Sample<'_>) -> Result<(), RecordError> {
 }
 
 /// Writes one kept sample, topic by topic, in a fixed order.
-fn write_sample<W: Write + Seek>(
-    w: &mut mcap::Writer<W>,
+fn write_sample<S: MsgSink>(
+    w: &mut S,
     target: &str,
     opts: &McapOptions,
     run: &mut Run,

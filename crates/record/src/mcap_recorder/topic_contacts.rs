@@ -1,8 +1,6 @@
 //! `/contacts/markers` (`foxglove.SceneUpdate`: one arrow per contact along its normal, length
 //! ∝ force) and `/contacts/points` (`foxglove.PointCloud`: `x y z force depth`, float64).
 
-use std::io::{Seek, Write};
-
 use foxglove::schemas::packed_element_field::NumericType;
 use foxglove::schemas::{
     ArrowPrimitive, Color, PackedElementField, PointCloud, Pose, Quaternion, SceneEntity,
@@ -10,7 +8,7 @@ use foxglove::schemas::{
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::channels::{write_msg, Chan};
+use super::channels::{write_msg, Chan, MsgSink};
 use super::pb::{encode_pb, fg_quat, fg_vec, timestamp};
 use super::McapOptions;
 use crate::schemas::{TOPIC_CONTACT_MARKERS, TOPIC_CONTACT_POINTS};
@@ -68,9 +66,9 @@ impl ContactTopics {
     }
 
     /// The marker entity is replaced every sample (empty when there is no contact).
-    pub(super) fn write_markers<W: Write + Seek>(
+    pub(super) fn write_markers<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         opts: &McapOptions,
         s: &Sample<'_>,
@@ -109,9 +107,9 @@ impl ContactTopics {
     }
 
     /// The point buffer is lent to the message and taken back, so it is reused.
-    pub(super) fn write_points<W: Write + Seek>(
+    pub(super) fn write_points<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         s: &Sample<'_>,
         t_ns: u64,

@@ -1,8 +1,6 @@
 //! `/joint_states` (`sensor_msgs/msg/JointState`, CDR): joint names, q, q̇, τ.
 
-use std::io::{Seek, Write};
-
-use super::channels::{write_msg, Chan};
+use super::channels::{write_msg, Chan, MsgSink};
 use crate::cdr::JointStateTemplate;
 use crate::{RecordError, Sample};
 
@@ -19,9 +17,9 @@ impl JointStatesTopic {
         Self { chan, msg }
     }
 
-    pub(super) fn write<W: Write + Seek>(
+    pub(super) fn write<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         s: &Sample<'_>,
         t_ns: u64,

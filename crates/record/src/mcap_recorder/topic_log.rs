@@ -1,11 +1,9 @@
 //! `/log` (`foxglove.Log`): [`Recorder::log`](crate::Recorder::log) lines and the automatic
 //! region-change lines.
 
-use std::io::{Seek, Write};
-
 use foxglove::schemas::Log;
 
-use super::channels::{write_msg, Chan};
+use super::channels::{write_msg, Chan, MsgSink};
 use super::pb::{encode_pb, timestamp};
 use crate::schemas::{METADATA_NAME, TOPIC_LOG};
 use crate::{LogLevel, RecordError, SingularitySample};
@@ -23,9 +21,9 @@ impl LogTopic {
         }
     }
 
-    pub(super) fn write<W: Write + Seek>(
+    pub(super) fn write<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         t_ns: u64,
         level: LogLevel,
@@ -52,9 +50,9 @@ impl LogTopic {
     }
 
     /// Logs the region when it differs from the last sample's (and for the first sample).
-    pub(super) fn write_region_change<W: Write + Seek>(
+    pub(super) fn write_region_change<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         t_ns: u64,
         sg: &SingularitySample<'_>,

@@ -2,9 +2,7 @@
 //! `/tracking_error`, `/contacts/force` and `/health`. `name[]` holds the series names,
 //! `position[]` the values, `velocity[]` and `effort[]` stay empty.
 
-use std::io::{Seek, Write};
-
-use super::channels::{write_msg, Chan};
+use super::channels::{write_msg, Chan, MsgSink};
 use crate::cdr::JointStateTemplate;
 use crate::{RecordError, Sample, TrackingError};
 
@@ -20,9 +18,9 @@ impl SeriesTopic {
         Self { chan, msg }
     }
 
-    pub(super) fn write<W: Write + Seek>(
+    pub(super) fn write<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         t_ns: u64,
         values: &[f64],

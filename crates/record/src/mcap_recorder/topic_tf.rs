@@ -2,9 +2,7 @@
 //! `world → tool_desired` when the sample has a desired pose. The frame-id fields are encoded
 //! once ([`super::pb_tf`]); a sample encodes only its stamp and poses.
 
-use std::io::{Seek, Write};
-
-use super::channels::{write_msg, Chan};
+use super::channels::{write_msg, Chan, MsgSink};
 use super::pb_tf::{frame_ids, timestamp_field, transform};
 use crate::{RecordError, RecordingHeader, Sample};
 
@@ -35,9 +33,9 @@ impl TfTopic {
         }
     }
 
-    pub(super) fn write<W: Write + Seek>(
+    pub(super) fn write<S: MsgSink>(
         &mut self,
-        w: &mut mcap::Writer<W>,
+        w: &mut S,
         target: &str,
         s: &Sample<'_>,
         t_ns: u64,

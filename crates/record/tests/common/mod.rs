@@ -2,9 +2,8 @@
 //! an independent CDR JointState decoder, and odd sinks (shared, failing).
 #![allow(dead_code)]
 
-use std::cell::RefCell;
 use std::io::{self, Cursor, Seek, SeekFrom, Write};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use record::{
@@ -326,13 +325,13 @@ pub fn decode_joint_state(data: &[u8]) -> JointState {
 /// A seekable in-memory sink whose bytes stay readable after the recorder is gone (or forgotten).
 #[derive(Clone, Default)]
 pub struct SharedBuf {
-    pub bytes: Rc<RefCell<Vec<u8>>>,
+    pub bytes: Arc<Mutex<Vec<u8>>>,
     pos: u64,
 }
 
 impl Write for SharedBuf {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let mut v = self.bytes.borrow_mut();
+        let mut v = self.bytes.lock().map_err(|_| io::Error::other("poisoned"))?;
         let mut c = Cursor::new(&mut *v);
         c.set_position(self.pos);
         let n = c.write(buf)?;
@@ -346,7 +345,7 @@ impl Write for SharedBuf {
 
 impl Seek for SharedBuf {
     fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
-        let mut v = self.bytes.borrow_mut();
+        let mut v = self.bytes.lock().map_err(|_| io::Error::other("poisoned"))?;
         let mut c = Cursor::new(&mut *v);
         c.set_position(self.pos);
         self.pos = c.seek(to)?;
