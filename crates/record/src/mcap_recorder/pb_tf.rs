@@ -51,6 +51,16 @@ fn double(buf: &mut Vec<u8>, field: u64, v: f64) {
     }
 }
 
+/// Appends a length-delimited field (bytes, string or message body) as prost writes it: skipped
+/// when empty, as proto3 skips a default `bytes` field.
+pub(super) fn bytes_field(buf: &mut Vec<u8>, field: u64, bytes: &[u8]) {
+    if !bytes.is_empty() {
+        key(buf, field, LEN);
+        varint(buf, bytes.len() as u64);
+        buf.extend_from_slice(bytes);
+    }
+}
+
 /// The `parent_frame_id` (2) and `child_frame_id` (3) fields of one transform.
 pub(super) fn frame_ids(parent: &str, child: &str) -> Vec<u8> {
     let mut out = Vec::new();

@@ -10,9 +10,13 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::channels::{write_msg, Chan, MsgSink};
 use super::pb::{encode_pb, fg_quat, fg_vec, timestamp};
+use super::pb_tf::bytes_field;
 use super::McapOptions;
 use crate::schemas::{TOPIC_CONTACT_MARKERS, TOPIC_CONTACT_POINTS};
 use crate::{RecordError, Sample};
+
+/// The field number of `data` in `foxglove.PointCloud` (its last field).
+const POINT_CLOUD_DATA_FIELD: u64 = 6;
 
 /// Fields of each `/contacts/points` point, all float64.
 const CLOUD_FIELDS: [&str; 5] = ["x", "y", "z", "force", "depth"];
@@ -106,7 +110,8 @@ impl ContactTopics {
         write_msg(w, target, &mut self.markers, t_ns, buf)
     }
 
-    /// The point buffer is lent to the message and taken back, so it is reused.
+    /// `data` (field 6) is the last field of `foxglove.PointCloud`, so the message is encoded
+    /// without it and the points are appended as prost would append them, from a reused buffer.
     pub(super) fn write_points<S: MsgSink>(
         &mut self,
         w: &mut S,
@@ -115,8 +120,7 @@ impl ContactTopics {
         t_ns: u64,
         buf: &mut Vec<u8>,
     ) -> Result<(), RecordError> {
-        let ts = timestamp(t_ns);
-        let mut data = std::mem::take(&mut self.cloud_data);
+        let data = &mut self.cloud_data;
         data.clear();
         for c in s.contacts {
             let p = &c.point_world;
@@ -124,13 +128,9 @@ impl ContactTopics {
                 data.extend_from_slice(&v.to_le_bytes());
             }
         }
-        self.cloud_msg.timestamp = Some(ts);
-        self.cloud_msg.data = foxglove::bytes::Bytes::from(data);
-        let encoded = encode_pb(&self.cloud_msg, buf, TOPIC_CONTACT_POINTS);
-        if let Ok(m) = std::mem::take(&mut self.cloud_msg.data).try_into_mut() {
-            self.cloud_data = Vec::from(m);
-        }
-        encoded?;
+        self.cloud_msg.timestamp = Some(timestamp(t_ns));
+        encode_pb(&self.cloud_msg, buf, TOPIC_CONTACT_POINTS)?;
+        bytes_field(buf, POINT_CLOUD_DATA_FIELD, data);
         write_msg(w, target, &mut self.points, t_ns, buf)
     }
 }
