@@ -221,12 +221,45 @@ fn bench_record(c: &mut Criterion) {
     }
 }
 
+/// The caller's time in `record` when samples come one per `work` of other (busy) work, as in a
+/// 1 kHz loop whose rapier step takes about 35 µs. The writer thread compresses meanwhile.
+fn bench_paced(c: &mut Criterion) {
+    let steps: Vec<Step> = (0..1000).map(|k| step(k as f64 * 1e-3, false)).collect();
+    for (name, work_us) in [
+        ("record_6dof_sample_paced_35us", 35),
+        ("record_6dof_sample_paced_100us", 100),
+    ] {
+        let work = Duration::from_micros(work_us);
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut rec = McapRecorder::new(Cursor::new(Vec::new()), McapOptions::default())
+                    .expect("recorder");
+                rec.begin(&header()).expect("begin");
+                let mut total = Duration::ZERO;
+                for k in 0..iters {
+                    let busy = Instant::now();
+                    while busy.elapsed() < work {
+                        std::hint::spin_loop();
+                    }
+                    let t = k as f64 * 1e-3;
+                    let s = &steps[(k % 1000) as usize];
+                    let start = Instant::now();
+                    rec.record(black_box(&sample(s, t))).expect("record");
+                    total += start.elapsed();
+                }
+                rec.finish().expect("finish");
+                total
+            })
+        });
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(20)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(4));
-    targets = bench_record
+    targets = bench_paced, bench_record
 }
 criterion_main!(benches);

@@ -138,7 +138,7 @@ pub fn quick_bench(
     out.push(time("rapier_step (free)", budget_s, || {
         let _ = sim::Environment::step(&mut rapier);
     }));
-    out.push(crate::quickbench_record::record_sample(model, budget_s)?);
+    crate::quickbench_record::record_sample(model, budget_s, &mut out)?;
     crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;
     Ok(out)
 }

@@ -331,7 +331,10 @@ pub struct SharedBuf {
 
 impl Write for SharedBuf {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let mut v = self.bytes.lock().map_err(|_| io::Error::other("poisoned"))?;
+        let mut v = self
+            .bytes
+            .lock()
+            .map_err(|_| io::Error::other("poisoned"))?;
         let mut c = Cursor::new(&mut *v);
         c.set_position(self.pos);
         let n = c.write(buf)?;
@@ -345,7 +348,10 @@ impl Write for SharedBuf {
 
 impl Seek for SharedBuf {
     fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
-        let mut v = self.bytes.lock().map_err(|_| io::Error::other("poisoned"))?;
+        let mut v = self
+            .bytes
+            .lock()
+            .map_err(|_| io::Error::other("poisoned"))?;
         let mut c = Cursor::new(&mut *v);
         c.set_position(self.pos);
         self.pos = c.seek(to)?;
