@@ -62,6 +62,17 @@
 //! a second C build. Compression is single-threaded, because multi-threaded zstd output depends
 //! on the worker count (and the two cores belong to the simulation).
 //!
+//! # The writer thread
+//!
+//! From [`Recorder::begin`] to [`Recorder::finish`], the MCAP writer (chunking, zstd, CRCs, the
+//! sink's I/O) runs on a thread of its own. `record` only encodes the sample's messages into a
+//! batch buffer and hands full batches over through a bounded ring of reused buffers, so the
+//! calling thread allocates nothing per sample after warm-up, and the file is byte-identical to a
+//! single-threaded recording (the writer thread makes the same calls in the same order). A full
+//! ring makes `record` wait for the writer (nothing is dropped). The sink therefore has to be
+//! `Send + 'static`. An error on the writer thread is returned by the next call (`record`, `log`,
+//! `flush` or `finish`), naming the topic whose message failed.
+//!
 //! # Durability and recovering a killed run
 //!
 //! [`McapRecorder::create`] writes to `<path>.partial` and renames it to `<path>` only when
@@ -70,7 +81,8 @@
 //! file on a best-effort basis, ignoring errors, and leaves it named `.partial`.
 //!
 //! A chunk is closed at least every [`McapOptions::flush_interval_s`] of simulation time
-//! (default 1 s) and the sink flushed, so a killed run loses at most that much. To recover
+//! (default 1 s) and the sink flushed (the `record` call that triggers it waits for the writer
+//! thread to finish that flush), so a killed run loses at most that much. To recover
 //! `run.mcap.partial`:
 //!
 //! - `mcap recover run.mcap.partial -o run.mcap` (the `mcap` CLI) rewrites every complete chunk
