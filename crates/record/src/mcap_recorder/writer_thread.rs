@@ -12,9 +12,10 @@
 
 use std::io::{Seek, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use mcap::records::MessageHeader;
 
@@ -27,6 +28,10 @@ const RING: usize = 8;
 const BATCH_BYTES: usize = 32 * 1024;
 /// Initial capacity of each buffer: a batch plus one large sample.
 const BUFFER_CAPACITY: usize = BATCH_BYTES + 16 * 1024;
+
+/// How long the writer thread sleeps when it finds the ring empty. A batch of 32 KiB is about
+/// 25 ms of a 6-DOF arm at 1 kHz, so the writer keeps up; it drains the ring without sleeping.
+const POLL: Duration = Duration::from_micros(500);
 
 /// Framing of one batch: a tag byte, then its payload.
 const TAG_MESSAGE: u8 = 1;
@@ -75,7 +80,7 @@ impl<W: Write + Seek + Send + 'static> WriterThread<W> {
             .spawn(move || {
                 let mut writer = writer;
                 let mut error = None;
-                for mut batch in from_main {
+                while let Some(mut batch) = next_batch(&from_main) {
                     if error.is_none() {
                         if let Err(e) = replay(&mut writer, &owned_target, &topics, &batch.bytes) {
                             error = Some(e);
@@ -187,6 +192,20 @@ impl<W: Write + Seek> Drop for WriterThread<W> {
         self.to_writer = None;
         if let Some(h) = self.handle.take() {
             let _ = h.join();
+        }
+    }
+}
+
+/// The next batch, polling: the writer thread sleeps [`POLL`] when the ring is empty instead of
+/// blocking in `recv`. A blocked receiver would be woken by every hand-over, and the scheduler
+/// tends to run a woken thread on the waker's core, preempting the control loop; a sleeping one
+/// is never woken by the recording thread. `None` once the recording thread has hung up.
+fn next_batch(from_main: &Receiver<Batch>) -> Option<Batch> {
+    loop {
+        match from_main.try_recv() {
+            Ok(batch) => return Some(batch),
+            Err(TryRecvError::Empty) => std::thread::sleep(POLL),
+            Err(TryRecvError::Disconnected) => return None,
         }
     }
 }
