@@ -11,6 +11,7 @@ mod pb;
 mod pb_tf;
 mod recorder;
 mod run_header;
+mod sample_path;
 mod topic_contacts;
 mod topic_joint_states;
 mod topic_log;
