@@ -11,11 +11,13 @@ mod pb;
 mod pb_tf;
 mod recorder;
 mod run_header;
+mod sample_path;
 mod topic_contacts;
 mod topic_joint_states;
 mod topic_log;
 mod topic_series;
 mod topic_tf;
+mod writer_thread;
 
 pub use durable::partial_path;
 pub use options::{McapOptions, RecordRate};

@@ -1,5 +1,5 @@
-//! The [`McapRecorder`] state machine: open → begun → finished (or failed), the sample-rate
-//! filter, the shape checks and the order in which one sample's topics are written.
+//! The [`McapRecorder`] state machine: open → begun → finished (or failed), and the hand-over
+//! of the MCAP writer to its thread (see `sample_path.rs` for one sample's path).
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
@@ -8,43 +8,16 @@ use std::path::{Path, PathBuf};
 use super::channels::register;
 use super::durable::{file_finalizer, partial_path, Finalizer};
 use super::run_header::{validate_header, write_descriptions, write_run_description};
+use super::sample_path::{check_shape, is_input_error, keep, to_ns, write_sample, Run};
 use super::topic_contacts::ContactTopics;
 use super::topic_joint_states::JointStatesTopic;
 use super::topic_log::LogTopic;
-use super::topic_series::{
-    contact_force_values, health_values, singularity_scaled_values, singularity_values,
-    tracking_values, SeriesTopic,
-};
+use super::topic_series::SeriesTopic;
 use super::topic_tf::TfTopic;
-use super::{McapOptions, RecordRate};
+use super::writer_thread::WriterThread;
+use super::McapOptions;
 use crate::schemas::LIBRARY;
 use crate::{LogLevel, RecordError, RecordSummary, Recorder, RecordingHeader, Sample};
-
-/// Largest simulation time the format can carry: ROS 2 `Time.sec` is an `i32`.
-const MAX_TIME_S: f64 = i32::MAX as f64;
-
-/// Everything fixed by `begin`, plus reusable buffers so `record` does not allocate.
-struct Run {
-    tf: TfTopic,
-    joint_states: JointStatesTopic,
-    singularity: SeriesTopic,
-    singularity_scaled: SeriesTopic,
-    tracking_error: SeriesTopic,
-    contact_force: SeriesTopic,
-    contacts: ContactTopics,
-    health: SeriesTopic,
-    log: LogTopic,
-    joint_count: usize,
-    link_count: usize,
-    frame_count: usize,
-    sigma_count: usize,
-    values: Vec<f64>,
-    buf: Vec<u8>,
-    last_bucket: Option<u64>,
-    last_flush_ns: u64,
-    /// The time of a sample [`Recorder::wants`] already counted and kept.
-    decided_ns: Option<u64>,
-}
 
 enum Phase {
     Open,
@@ -60,7 +33,10 @@ enum Phase {
 /// `log_time = publish_time =` simulation time in ns. Nothing in the file depends on the wall
 /// clock.
 pub struct McapRecorder<W: Write + Seek> {
+    /// The MCAP writer while the recorder is open and after the writer thread handed it back.
     writer: Option<mcap::Writer<W>>,
+    /// From `begin` to `finish`: the thread that owns the writer.
+    pipe: Option<WriterThread<W>>,
     sink: Option<W>,
     finalizer: Option<Finalizer<W>>,
     target: String,
@@ -119,6 +95,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             })?;
         Ok(Self {
             writer: Some(writer),
+            pipe: None,
             sink: None,
             finalizer: None,
             target,
@@ -140,6 +117,13 @@ impl<W: Write + Seek> McapRecorder<W> {
     /// automatically on simulation time.
     pub fn flush(&mut self) -> Result<(), RecordError> {
         self.check_writable()?;
+        if let Some(pipe) = self.pipe.as_mut() {
+            pipe.push_flush();
+            if !pipe.send(true) || pipe.failed() {
+                return Err(self.thread_error());
+            }
+            return Ok(());
+        }
         let res = match self.writer.as_mut() {
             Some(w) => w.flush(),
             None => return Err(self.err_finished()),
@@ -178,7 +162,26 @@ impl<W: Write + Seek> McapRecorder<W> {
         }
     }
 
-    fn begin_inner(&mut self, header: &RecordingHeader) -> Result<Box<Run>, RecordError> {
+    /// Stops a failed (or vanished) writer thread, keeps its writer for the best-effort finish
+    /// of `Drop`, marks the recorder failed and returns the thread's error.
+    fn thread_error(&mut self) -> RecordError {
+        self.phase = Phase::Failed;
+        let (writer, error) = match self.pipe.take() {
+            Some(pipe) => pipe.join(),
+            None => (None, None),
+        };
+        if writer.is_some() {
+            self.writer = writer;
+        }
+        error.unwrap_or_else(|| RecordError::AfterFailure {
+            target: self.target.clone(),
+        })
+    }
+
+    fn begin_inner(
+        &mut self,
+        header: &RecordingHeader,
+    ) -> Result<(Box<Run>, Vec<(u16, &'static str)>), RecordError> {
         validate_header(header)?;
         let target = self.target.clone();
         let rate_text = self.options.rate_text();
@@ -189,7 +192,8 @@ impl<W: Write + Seek> McapRecorder<W> {
         let mut ch = register(w, header, &target)?;
         let mut buf = Vec::new();
         write_descriptions(w, header, &mut ch, &target, &mut buf)?;
-        Ok(Box::new(Run {
+        let topics = ch.sample_topics();
+        let run = Box::new(Run {
             tf: TfTopic::new(ch.tf, header),
             joint_states: JointStatesTopic::new(ch.joint_states, &header.joint_names),
             singularity: SeriesTopic::new(ch.singularity),
@@ -212,11 +216,12 @@ impl<W: Write + Seek> McapRecorder<W> {
             last_bucket: None,
             last_flush_ns: 0,
             decided_ns: None,
-        }))
+        });
+        Ok((run, topics))
     }
 }
 
-impl<W: Write + Seek> Recorder for McapRecorder<W> {
+impl<W: Write + Seek + Send + 'static> Recorder for McapRecorder<W> {
     fn begin(&mut self, header: &RecordingHeader) -> Result<(), RecordError> {
         self.check_writable()?;
         if matches!(self.phase, Phase::Begun(_)) {
@@ -225,9 +230,21 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             });
         }
         match self.begin_inner(header) {
-            Ok(run) => {
-                self.phase = Phase::Begun(run);
-                Ok(())
+            Ok((run, topics)) => {
+                let Some(writer) = self.writer.take() else {
+                    return Err(self.err_finished());
+                };
+                match WriterThread::spawn(writer, &self.target, topics) {
+                    Ok(pipe) => {
+                        self.pipe = Some(pipe);
+                        self.phase = Phase::Begun(run);
+                        Ok(())
+                    }
+                    Err(e) => {
+                        self.phase = Phase::Failed;
+                        Err(e)
+                    }
+                }
             }
             Err(e) => {
                 // A header problem leaves nothing written; an I/O problem poisons the file.
@@ -251,9 +268,12 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
     fn record(&mut self, sample: &Sample<'_>) -> Result<(), RecordError> {
         self.check_writable()?;
+        if self.pipe.as_ref().is_some_and(WriterThread::failed) {
+            return Err(self.thread_error());
+        }
         let t_ns = to_ns(sample.t)?;
         let Self {
-            writer,
+            pipe,
             target,
             options,
             phase,
@@ -279,22 +299,27 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     return Ok(false);
                 }
             }
-            let Some(w) = writer.as_mut() else {
+            let Some(w) = pipe.as_mut() else {
                 return Err(RecordError::AlreadyFinished {
                     target: target.clone(),
                 });
             };
             write_sample(w, target, options, &mut run, sample, t_ns)?;
+            let mut handed_over = true;
             if let Some(dt) = options.flush_interval_s {
                 let interval_ns = (dt * 1e9).round() as u64;
                 if t_ns >= run.last_flush_ns.saturating_add(interval_ns) {
                     run.last_flush_ns = t_ns;
-                    w.flush().map_err(|source| RecordError::Mcap {
-                        target: target.clone(),
-                        what: "flush".to_owned(),
-                        source,
-                    })?;
+                    // Waits until the chunk is closed and the sink flushed, so a killed run
+                    // loses at most `flush_interval_s`, as with a synchronous writer.
+                    w.push_flush();
+                    handed_over = w.send(true);
                 }
+            }
+            if !(handed_over && w.maybe_send()) {
+                return Err(RecordError::AfterFailure {
+                    target: target.clone(),
+                });
             }
             Ok(true)
         });
@@ -304,13 +329,18 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 *phase = Phase::Begun(run);
                 Ok(())
             }
-            Err(e) => {
-                *phase = if is_input_error(&e) {
-                    Phase::Begun(run)
-                } else {
-                    Phase::Failed
-                };
+            Err(e) if is_input_error(&e) => {
+                *phase = Phase::Begun(run);
                 Err(e)
+            }
+            Err(e) => {
+                *phase = Phase::Failed;
+                // The writer thread's own error says more than "gone".
+                let thread = self.thread_error();
+                Err(match e {
+                    RecordError::AfterFailure { .. } => thread,
+                    other => other,
+                })
             }
         }
     }
@@ -319,14 +349,21 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         self.check_writable()?;
         let target = self.target.clone();
         let t_ns = to_ns(t)?;
-        let (Phase::Begun(run), Some(w)) = (&mut self.phase, self.writer.as_mut()) else {
+        if self.pipe.as_ref().is_some_and(WriterThread::failed) {
+            return Err(self.thread_error());
+        }
+        let (Phase::Begun(run), Some(w)) = (&mut self.phase, self.pipe.as_mut()) else {
             return Err(RecordError::NotStarted { target });
         };
         let res = run.log.write(w, &target, t_ns, level, text, &mut run.buf);
         if res.is_err() {
             self.phase = Phase::Failed;
+            return res;
         }
-        res
+        if !w.maybe_send() {
+            return Err(self.thread_error());
+        }
+        Ok(())
     }
 
     fn finish(&mut self) -> Result<RecordSummary, RecordError> {
@@ -340,6 +377,17 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 return Err(RecordError::AfterFailure { target });
             }
             Phase::Open | Phase::Begun(_) => {}
+        }
+        if let Some(pipe) = self.pipe.take() {
+            let (writer, error) = pipe.join();
+            if writer.is_some() {
+                self.writer = writer;
+            }
+            if let Some(e) = error {
+                self.phase = Phase::Failed;
+                drop(self.writer.take());
+                return Err(e);
+            }
         }
         let Some(mut writer) = self.writer.take() else {
             return Err(RecordError::AlreadyFinished { target });
@@ -386,114 +434,11 @@ impl<W: Write + Seek> Drop for McapRecorder<W> {
     /// MCAP summary so the file is indexed, ignoring errors. The file keeps its `.partial` name,
     /// because the run did not end through `finish`.
     fn drop(&mut self) {
+        if let Some(pipe) = self.pipe.take() {
+            self.writer = pipe.join().0;
+        }
         if let Some(mut w) = self.writer.take() {
             let _ = w.finish();
         }
     }
-}
-
-/// Errors caused by the caller's data: nothing was written, the recorder stays usable.
-fn is_input_error(e: &RecordError) -> bool {
-    matches!(
-        e,
-        RecordError::SampleShape { .. }
-            | RecordError::ContactLink { .. }
-            | RecordError::InvalidTime { .. }
-    )
-}
-
-/// Decides whether the sample at `t_ns`, the `offered`-th (from 1), is kept.
-fn keep(rate: &RecordRate, offered: u64, run: &mut Run, t_ns: u64) -> bool {
-    match *rate {
-        RecordRate::EveryStep => true,
-        RecordRate::EveryNth(k) => (offered - 1).is_multiple_of(u64::from(k.get())),
-        RecordRate::Hz(hz) => {
-            let period_ns = ((1e9 / hz).round() as u64).max(1);
-            let bucket = t_ns / period_ns;
-            if run.last_bucket == Some(bucket) {
-                false
-            } else {
-                run.last_bucket = Some(bucket);
-                true
-            }
-        }
-    }
-}
-
-fn to_ns(t: f64) -> Result<u64, RecordError> {
-    if !(t.is_finite() && (0.0..MAX_TIME_S).contains(&t)) {
-        return Err(RecordError::InvalidTime { t });
-    }
-    Ok((t * 1e9).round() as u64)
-}
-
-fn check_shape(run: &Run, s: &Sample<'_>) -> Result<(), RecordError> {
-    let n = run.joint_count;
-    let m = run.sigma_count;
-    let checks: [(&'static str, usize, usize); 6] = [
-        ("q", n, s.q.len()),
-        ("qd", n, s.qd.len()),
-        ("tau", n, s.tau.len()),
-        (
-            "frame_transforms",
-            run.frame_count,
-            s.frame_transforms.len(),
-        ),
-        (
-            "singularity.singular_values",
-            m,
-            s.singularity.singular_values.len(),
-        ),
-        (
-            "singularity.singular_values_scaled",
-            m,
-            s.singularity.singular_values_scaled.len(),
-        ),
-    ];
-    for (field, expected, actual) in checks {
-        if expected != actual {
-            return Err(RecordError::SampleShape {
-                field,
-                expected,
-                actual,
-            });
-        }
-    }
-    for c in s.contacts {
-        if c.link >= run.link_count {
-            return Err(RecordError::ContactLink {
-                index: c.link,
-                count: run.link_count,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Writes one kept sample, topic by topic, in a fixed order.
-fn write_sample<W: Write + Seek>(
-    w: &mut mcap::Writer<W>,
-    target: &str,
-    opts: &McapOptions,
-    run: &mut Run,
-    s: &Sample<'_>,
-    t_ns: u64,
-) -> Result<(), RecordError> {
-    let Run { buf, values, .. } = run;
-    run.tf.write(w, target, s, t_ns, buf)?;
-    run.joint_states.write(w, target, s, t_ns)?;
-    singularity_values(values, s);
-    run.singularity.write(w, target, t_ns, values)?;
-    singularity_scaled_values(values, s);
-    run.singularity_scaled.write(w, target, t_ns, values)?;
-    tracking_values(values, s);
-    run.tracking_error.write(w, target, t_ns, values)?;
-    contact_force_values(values, s, run.link_count);
-    run.contact_force.write(w, target, t_ns, values)?;
-    run.contacts.write_markers(w, target, opts, s, t_ns, buf)?;
-    run.contacts.write_points(w, target, s, t_ns, buf)?;
-    health_values(values, s);
-    run.health.write(w, target, t_ns, values)?;
-    run.log
-        .write_region_change(w, target, t_ns, &s.singularity, buf)
 }
