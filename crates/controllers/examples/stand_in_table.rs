@@ -1,10 +1,15 @@
 //! Prints the RMS/max position error table of every controller on the stand-in scenarios of
-//! theory §6.5 (NTU arm, ideal variant, ideal rigid-body loop at 1 kHz).
+//! theory §6.5 (NTU arm, ideal variant, the control stack on `sim::IdealEnv` at 1 kHz with joint stops).
 //!
 //! `cargo run --release -p controllers --example stand_in_table [-- trace KIND SCENARIO]`
 
-use controllers::ideal_loop::stand_in::{self, Scenario};
-use controllers::{ControllerSpec, IdealLoop, IdealLoopConfig};
+#[path = "../tests/common/mod.rs"]
+#[allow(dead_code)]
+mod common;
+
+use common::plant::Plant;
+use common::stand_in::{self, Scenario};
+use controllers::ControllerSpec;
 use nalgebra::DVector;
 use robot_model::{ModelOptions, RobotModel};
 
@@ -33,16 +38,11 @@ fn main() {
                 continue;
             }
             let spec = ControllerSpec::default_for(kind).unwrap();
-            let mut ctrl = spec.build(&model).unwrap();
-            let mut lp = IdealLoop::new(&model, ctrl.task());
-            let log = lp.run(
-                &model,
-                ctrl.as_mut(),
-                &sc.goal,
+            let ctrl = spec.build(&model).unwrap();
+            let log = Plant::new(&model, ctrl, sc.goal.clone()).run(
                 &sc.q0,
                 &DVector::zeros(6),
                 sc.duration,
-                &IdealLoopConfig::default(),
             );
             let modes: Vec<String> = log
                 .transitions

@@ -19,18 +19,21 @@
 //! model are always enforced. No step allocates or panics.
 //!
 //! ```
-//! use controllers::{ControllerSpec, GoalSpec, IdealLoop, IdealLoopConfig, Trajectory};
+//! use controllers::{ControlStack, ControllerSpec, GoalSpec, Trajectory};
 //! use nalgebra::DVector;
 //! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
-//! let mut ctrl = spec.build(&model).unwrap();
-//! let mut sim = IdealLoop::new(&model, ctrl.task());
-//! let q0 = DVector::from_vec(vec![0.3, 0.8, 0.5]);
-//! let start = sim.tip_pose(&model, &q0);
 //! let goal: GoalSpec = toml::from_str("kind = \"line\"\nto = [1.5, 1.5, 0.0]\nduration = 1.0").unwrap();
-//! let goal = goal.build(&model, &start).unwrap();
-//! let log = sim.run(&model, ctrl.as_mut(), &goal, &q0, &DVector::zeros(3), 1.2, &IdealLoopConfig::default());
-//! assert!(log.rms() < 0.01);
+//! let (mut q, qd) = (DVector::from_vec(vec![0.3, 0.8, 0.5]), DVector::zeros(3));
+//! let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q, 1e-3).unwrap();
+//! // an ideal velocity plant, q ← q + dt q̇_cmd (a physics engine goes here)
+//! for k in 0..=1200 {
+//!     let t = k as f64 * 1e-3;
+//!     let qd_cmd = &stack.tick(t, &q, &qd).command;
+//!     q.axpy(1e-3, qd_cmd, 1.0);
+//! }
+//! let (e, _) = stack.pose_error(&stack.goal().sample(1.2));
+//! assert!(e.norm() < 1e-3);
 //! ```
 #![warn(missing_docs)]
 #![deny(bare_trait_objects)]
@@ -43,7 +46,6 @@ mod error;
 mod fold_rate;
 mod frames;
 mod goal_spec;
-pub mod ideal_loop;
 mod limits;
 pub mod linalg;
 mod orientation;
@@ -73,7 +75,6 @@ pub use dls_variable::{DlsVariable, DlsVariableParams};
 pub use error::ControllerError;
 pub use frames::{point_in_world, rotation_in_world, world_from_fixed_link, FixedFrame};
 pub use goal_spec::{CircleSpec, GoalSpec, HoldSpec, LineSpec, OrientationSpec, WaypointsSpec};
-pub use ideal_loop::{IdealLoop, IdealLoopConfig, RunLog, TickLog};
 pub use limits::{clip_to_limits, scale_to_limits, JointLimitSet};
 pub use orientation::{log_map, orientation_error, orientation_error_cross};
 pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};

@@ -1,7 +1,8 @@
 //! Pins P8: after construction, a control tick (`ControlStack::tick`: kinematics update,
 //! singularity analysis and the controller step) neither allocates nor panics, for every controller kind, over 1000
 //! steps on the NTU arm whose state passes near and through the shoulder (q2 = 0), wrist
-//! (q5 = 90°) and boundary (q4 = 0) singularities. Also the ideal loop's tick (RK4 + stops).
+//! (q5 = 90°) and boundary (q4 = 0) singularities. Also the test plant's tick
+//! (the stack on `sim::IdealEnv`: RK4 with joint stops).
 //!
 //! A counting global allocator counts allocations made on the test thread while armed.
 
@@ -145,22 +146,21 @@ fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
 }
 
 #[test]
-fn no_allocation_in_the_ideal_loop_tick() {
+fn no_allocation_in_the_ideal_plant_tick() {
     let model = ntu_ideal();
-    let sc = controllers::ideal_loop::stand_in::boundary(&model, 0.05).unwrap();
+    let sc = stand_in::boundary(&model, 0.05).unwrap();
     for kind in ["osc_type2", "dls"] {
-        let mut ctrl = ControllerSpec::default_for(kind)
+        let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut lp = IdealLoop::new(&model, ctrl.task());
-        lp.q.copy_from(&sc.q0);
-        let cfg = IdealLoopConfig::default();
+        let mut lp = plant::Plant::new(&model, ctrl, sc.goal.clone());
+        lp.set_state(&sc.q0, &DVector::zeros(6));
         let ((), n) = armed(|| {
             for k in 0..1000 {
-                lp.tick(&model, ctrl.as_mut(), &sc.goal, k as f64 * 1e-3, &cfg);
+                lp.tick(k as f64 * 1e-3);
             }
         });
-        assert_eq!(n, 0, "{kind}: the ideal loop allocated {n} times");
+        assert_eq!(n, 0, "{kind}: the ideal plant allocated {n} times");
     }
 }

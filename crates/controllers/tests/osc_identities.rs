@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::plant::Plant;
 use common::*;
 use controllers::osc::{solve, LambdaInverse, OscWorkspace};
 use controllers::*;
@@ -173,11 +174,10 @@ fn collapsed_task_holds_the_singular_pose_without_sagging() {
         0.3f64.to_degrees(),
         0.1f64.to_degrees(),
     ]);
-    let mut ctrl = ControllerSpec::OscType2(Default::default())
+    let ctrl = ControllerSpec::OscType2(Default::default())
         .build(&model)
         .unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    let start = lp.tip_pose(&model, &q0);
+    let start = world_from_tip_at(&model, &q0);
     let goal = GoalSpec::Hold(HoldSpec {
         position: None,
         orientation: None,
@@ -185,15 +185,7 @@ fn collapsed_task_holds_the_singular_pose_without_sagging() {
     })
     .build(&model, &start)
     .unwrap();
-    let log = lp.run(
-        &model,
-        ctrl.as_mut(),
-        &goal,
-        &q0,
-        &DVector::zeros(6),
-        1.0,
-        &IdealLoopConfig::default(),
-    );
+    let log = Plant::new(&model, ctrl, goal).run(&q0, &DVector::zeros(6), 1.0);
     assert!(log
         .ticks
         .iter()
@@ -210,12 +202,11 @@ fn osc_tracks_a_regular_line() {
     let model = ntu_ideal();
     let q0 = qdeg(&[10.0, 60.0, -20.0, -70.0, 20.0, 10.0]);
     for kind in ["osc", "osc_dls", "osc_svf", "osc_type2"] {
-        let mut ctrl = ControllerSpec::default_for(kind)
+        let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut lp = IdealLoop::new(&model, ctrl.task());
-        let start = lp.tip_pose(&model, &q0);
+        let start = world_from_tip_at(&model, &q0);
         let to = start.translation.vector + nalgebra::Vector3::new(0.05, -0.04, 0.03);
         let goal = Goal::Line(Line {
             from: start.translation.vector,
@@ -226,15 +217,7 @@ fn osc_tracks_a_regular_line() {
             },
             orientation: OrientationProfile::Fixed(start.rotation.to_rotation_matrix()),
         });
-        let log = lp.run(
-            &model,
-            ctrl.as_mut(),
-            &goal,
-            &q0,
-            &DVector::zeros(6),
-            1.2,
-            &IdealLoopConfig::default(),
-        );
+        let log = Plant::new(&model, ctrl, goal).run(&q0, &DVector::zeros(6), 1.2);
         println!("{kind}: rms {:.2e}", log.rms());
         assert!(
             log.rms() < 1e-4 && !log.nonfinite,

@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::plant::Plant;
 use common::*;
 use controllers::sc_adjoint::{self, ScInput, ScState};
 use controllers::*;
@@ -163,15 +164,11 @@ fn run_direction(
     steps: usize,
 ) -> (Vec<DVector<f64>>, Vec<Status>, Vec<f64>, f64) {
     let spec = ControllerSpec::ScAdjoint(p);
-    let mut ctrl = spec.build(model).unwrap();
+    let ctrl = spec.build(model).unwrap();
     let map = TaskMap::new(ctrl.task());
-    let mut lp = IdealLoop::new(model, ctrl.task());
-    lp.q.copy_from(&qv(q0));
     let goal = Direction { v, w };
-    let cfg = IdealLoopConfig {
-        position_limits: false,
-        ..Default::default()
-    };
+    let mut lp = Plant::with_stops(model, ctrl, goal, false);
+    lp.set_state(&qv(q0), &DVector::zeros(lp.q.len()));
     let mut qs = Vec::new();
     let mut st = Vec::new();
     let mut along = Vec::new();
@@ -182,10 +179,10 @@ fn run_direction(
     let u = xr.normalize();
     for k in 0..steps {
         qs.push(lp.q.clone());
-        let s = lp.tick(model, ctrl.as_mut(), &goal, k as f64 * 1e-3, &cfg);
+        let s = lp.tick(k as f64 * 1e-3);
         st.push(s);
-        let qd = &ctrl.solution().command;
-        let jq = &lp.analysis.task_jacobian * qd;
+        let qd = &lp.stack.solution().command;
+        let jq = &lp.stack.analysis().task_jacobian * qd;
         let par = u.dot(&jq);
         let perp = (&jq - &u * par).norm();
         worst = worst.max(perp);
@@ -291,14 +288,12 @@ fn planar_3r_passes_theta2_zero_with_exact_direction() {
 fn sc_on_the_ntu_arm_keeps_the_direction_at_the_shoulder_singularity() {
     let model = ntu_ideal();
     // through the shoulder singularity along x0 (u_s ⟂ motion): cancelled through-motion
-    let mut ctrl = ControllerSpec::ScAdjoint(ScAdjointParams {
+    let ctrl = ControllerSpec::ScAdjoint(ScAdjointParams {
         gain: 0.0,
         ..Default::default()
     })
     .build(&model)
     .unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    lp.q.copy_from(&qdeg(&[0.0, -3.0, 0.0, -87.0, 0.0, -0.3]));
     let v = controllers::FixedFrame::resolve(&model, Some("base"))
         .unwrap()
         .vector(&Vector3::new(0.05, 0.0, 0.0));
@@ -306,17 +301,18 @@ fn sc_on_the_ntu_arm_keeps_the_direction_at_the_shoulder_singularity() {
         v,
         w: Vector3::zeros(),
     };
-    let cfg = IdealLoopConfig {
-        position_limits: false,
-        ..Default::default()
-    };
+    let mut lp = Plant::with_stops(&model, ctrl, goal, false);
+    lp.set_state(
+        &qdeg(&[0.0, -3.0, 0.0, -87.0, 0.0, -0.3]),
+        &DVector::zeros(lp.q.len()),
+    );
     let mut worst = 0.0f64;
     let mut seen = std::collections::BTreeSet::new();
     let mut crossed = false;
     for k in 0..1500 {
-        let s = lp.tick(&model, ctrl.as_mut(), &goal, k as f64 * 1e-3, &cfg);
+        let s = lp.tick(k as f64 * 1e-3);
         seen.insert(s.name());
-        let jq = &lp.kin.jacobian * &ctrl.solution().command;
+        let jq = &lp.stack.kinematics().jacobian * &lp.stack.solution().command;
         let vv = nalgebra::Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0).normalize();
         worst = worst.max((jq - vv * vv.dot(&jq)).norm());
         crossed |= lp.q[1] > 0.0;
@@ -334,9 +330,7 @@ fn planar_2r_boundary_motion_along_the_workspace_circle() {
         gain: 10.0,
         ..planar_2r_params()
     };
-    let mut ctrl = ControllerSpec::ScAdjoint(p).build(&model).unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    lp.q.copy_from(&qv(&[0.0, 1e-7]));
+    let ctrl = ControllerSpec::ScAdjoint(p).build(&model).unwrap();
     let goal = Circle::new(
         Vector3::zeros(),
         2.0,
@@ -350,14 +344,12 @@ fn planar_2r_boundary_motion_along_the_workspace_circle() {
         },
         Rotation3::identity(),
     );
-    let cfg = IdealLoopConfig {
-        position_limits: false,
-        ..Default::default()
-    };
+    let mut lp = Plant::with_stops(&model, ctrl, goal, false);
+    lp.set_state(&qv(&[0.0, 1e-7]), &DVector::zeros(lp.q.len()));
     let mut boundary = 0;
     let mut max_t2 = 0.0f64;
     for k in 1..900 {
-        let s = lp.tick(&model, ctrl.as_mut(), &goal, k as f64 * 1e-3, &cfg);
+        let s = lp.tick(k as f64 * 1e-3);
         if s == Status::BoundaryMotion {
             boundary += 1;
         }

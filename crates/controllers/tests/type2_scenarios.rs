@@ -15,23 +15,15 @@
 
 mod common;
 
+use common::plant::{Plant, RunLog};
+use common::stand_in::{self, Scenario};
 use common::*;
-use controllers::ideal_loop::stand_in::{self, Scenario};
 use controllers::*;
 use nalgebra::DVector;
 
 fn run(model: &robot_model::RobotModel, spec: &ControllerSpec, sc: &Scenario) -> RunLog {
-    let mut ctrl = spec.build(model).unwrap();
-    let mut lp = IdealLoop::new(model, ctrl.task());
-    let log = lp.run(
-        model,
-        ctrl.as_mut(),
-        &sc.goal,
-        &sc.q0,
-        &DVector::zeros(6),
-        sc.duration,
-        &IdealLoopConfig::default(),
-    );
+    let ctrl = spec.build(model).unwrap();
+    let log = Plant::new(model, ctrl, sc.goal.clone()).run(&sc.q0, &DVector::zeros(6), sc.duration);
     assert!(
         !log.nonfinite,
         "{} on {}: non-finite state",

@@ -6,8 +6,9 @@
 
 mod common;
 
+use common::plant::Plant;
+use common::stand_in;
 use common::*;
-use controllers::ideal_loop::stand_in;
 use controllers::*;
 use nalgebra::{DVector, Rotation3, Vector3};
 
@@ -27,12 +28,11 @@ fn every_velocity_kind_tracks_a_regular_line() {
     let model = ntu_ideal();
     let q0 = qdeg(&[10.0, 60.0, -20.0, -70.0, 20.0, 10.0]);
     for kind in VELOCITY_KINDS {
-        let mut ctrl = ControllerSpec::default_for(kind)
+        let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut lp = IdealLoop::new(&model, ctrl.task());
-        let start = lp.tip_pose(&model, &q0);
+        let start = world_from_tip_at(&model, &q0);
         let to = start.translation.vector + Vector3::new(0.05, -0.04, 0.03);
         let goal = Goal::Line(Line {
             from: start.translation.vector,
@@ -43,15 +43,7 @@ fn every_velocity_kind_tracks_a_regular_line() {
             },
             orientation: OrientationProfile::Fixed(start.rotation.to_rotation_matrix()),
         });
-        let log = lp.run(
-            &model,
-            ctrl.as_mut(),
-            &goal,
-            &q0,
-            &DVector::zeros(6),
-            1.2,
-            &IdealLoopConfig::default(),
-        );
+        let log = Plant::new(&model, ctrl, goal).run(&q0, &DVector::zeros(6), 1.2);
         println!("{kind:16} rms {:.2e}", log.rms());
         assert!(
             !log.nonfinite && log.rms() < 2e-3,
@@ -72,20 +64,12 @@ fn damped_and_filtered_commands_stay_bounded_at_the_boundary() {
     let model = ntu_ideal();
     let sc = stand_in::boundary(&model, 0.05).unwrap();
     for kind in VELOCITY_KINDS {
-        let mut ctrl = ControllerSpec::default_for(kind)
+        let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut lp = IdealLoop::new(&model, ctrl.task());
-        let log = lp.run(
-            &model,
-            ctrl.as_mut(),
-            &sc.goal,
-            &sc.q0,
-            &DVector::zeros(6),
-            sc.duration,
-            &IdealLoopConfig::default(),
-        );
+        let log =
+            Plant::new(&model, ctrl, sc.goal.clone()).run(&sc.q0, &DVector::zeros(6), sc.duration);
         assert!(!log.nonfinite, "{kind}");
         // after the limits: never above the joint velocity limits (3 rad/s)
         assert!(
@@ -131,17 +115,9 @@ fn damped_and_filtered_commands_stay_bounded_at_the_boundary() {
         all_small_modes: true,
         ..Default::default()
     });
-    let mut ctrl = spec.build(&model).unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    let log = lp.run(
-        &model,
-        ctrl.as_mut(),
-        &sc.goal,
-        &sc.q0,
-        &DVector::zeros(6),
-        sc.duration,
-        &IdealLoopConfig::default(),
-    );
+    let ctrl = spec.build(&model).unwrap();
+    let log =
+        Plant::new(&model, ctrl, sc.goal.clone()).run(&sc.q0, &DVector::zeros(6), sc.duration);
     let raw = log
         .ticks
         .iter()
@@ -182,9 +158,7 @@ fn planar_3r_at(
         null_gain: 2.0,
         ..Default::default()
     });
-    let mut ctrl = spec.build(&model).unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    lp.q.copy_from(&qv(&theta));
+    let ctrl = spec.build(&model).unwrap();
     // planar task rows (v_x, v_y, ω_z): the third component of v is the angular rate
     let goal = Goal::Hold(Hold {
         reference: Reference {
@@ -193,16 +167,14 @@ fn planar_3r_at(
             ..Reference::at_rest(Vector3::zeros(), Rotation3::identity())
         },
     });
-    let cfg = IdealLoopConfig {
-        position_limits: false,
-        ..Default::default()
-    };
+    let mut lp = Plant::with_stops(&model, ctrl, goal, false);
+    lp.set_state(&qv(&theta), &DVector::zeros(lp.q.len()));
     let (mut pot, mut sig, mut st, mut qs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for k in 0..steps {
         qs.push(lp.q.clone());
-        st.push(lp.tick(&model, ctrl.as_mut(), &goal, k as f64 * 1e-3, &cfg));
-        pot.push(ctrl.solution().diagnostics.potential);
-        sig.push(lp.analysis.report.sigma_min_scaled);
+        st.push(lp.tick(k as f64 * 1e-3));
+        pot.push(lp.stack.solution().diagnostics.potential);
+        sig.push(lp.stack.analysis().report.sigma_min_scaled);
     }
     (pot, sig, st, qs)
 }

@@ -128,7 +128,7 @@ pub fn quick_bench(
         }
     }
     // engines
-    let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions { dt: 1e-3 })?;
+    let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions::default())?;
     sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
     out.push(time("ideal_step (RK4)", budget_s, || {
         let _ = sim::Environment::step(&mut ideal);

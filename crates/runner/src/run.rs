@@ -195,7 +195,10 @@ fn build_env(s: &Scenario, p: &Prepared) -> Result<Box<dyn sim::Environment>, Ru
     let mut env: Box<dyn sim::Environment> = match s.sim.engine {
         Engine::Ideal => Box::new(sim::IdealEnv::new(
             &p.model,
-            &sim::IdealOptions { dt: s.sim.dt },
+            &sim::IdealOptions {
+                dt: s.sim.dt,
+                ..Default::default()
+            },
         )?),
         Engine::Rapier => {
             let mut opts = sim::RapierOptions {

@@ -1,5 +1,6 @@
-//! [`IdealEnv`]: the model's own dynamics integrated with RK4: no contacts, no limits, no
-//! solver. The reference that the rapier engine is compared against.
+//! [`IdealEnv`]: the model's own dynamics integrated with RK4: no contacts, no solver, joint
+//! stops only when asked for. The reference that the rapier engine is compared against, and
+//! the one ideal plant of the workspace (the controllers' tests and tables run on it).
 
 use kinematics::{
     forward_dynamics, forward_kinematics, world_from_link, DynamicsData, KinematicsData,
@@ -15,11 +16,22 @@ use crate::{Actuation, Contact, Environment, SimError, StepReport};
 pub struct IdealOptions {
     /// Time step (s). Default 1 ms.
     pub dt: f64,
+    /// Inelastic position stops at the model's joint limits. Default false.
+    ///
+    /// An active stop holds its joint with the dynamically consistent reaction (inside every
+    /// RK4 stage, `q̈ ← q̈ − M⁻¹ e_i q̈_i / (M⁻¹)_ii` for a joint at a limit accelerating
+    /// outwards: the other joints feel it through M⁻¹), and reaching a stop after a step clamps
+    /// q and applies the matching inelastic impulse `q̇ ← q̇ − M⁻¹ e_i q̇_i / (M⁻¹)_ii`. In
+    /// velocity mode a stop clamps q and the outward velocity.
+    pub position_limits: bool,
 }
 
 impl Default for IdealOptions {
     fn default() -> Self {
-        IdealOptions { dt: 1e-3 }
+        IdealOptions {
+            dt: 1e-3,
+            position_limits: false,
+        }
     }
 }
 
@@ -37,7 +49,8 @@ enum Mode {
 /// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
 ///   `q ← q + dt q̇` (exact for a held command).
 ///
-/// Not modelled: contacts, joint position limits, URDF Coulomb friction.
+/// Joint position limits: inelastic stops with [`IdealOptions::position_limits`], otherwise
+/// none. Not modelled: contacts, URDF Coulomb friction.
 pub struct IdealEnv {
     model: RobotModel,
     link_ids: Vec<LinkId>,
@@ -61,6 +74,12 @@ pub struct IdealEnv {
     k_v: [DVector<f64>; 4],
     q_new: DVector<f64>,
     qd_new: DVector<f64>,
+    // joint stops
+    stops: bool,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// `M⁻¹ e_i`, the column of a stop reaction.
+    col: DVector<f64>,
 }
 
 impl IdealEnv {
@@ -100,6 +119,10 @@ impl IdealEnv {
             k_v: [z(), z(), z(), z()],
             q_new: z(),
             qd_new: z(),
+            stops: options.position_limits,
+            lower: model.lower_limits().collect(),
+            upper: model.upper_limits().collect(),
+            col: z(),
         };
         forward_kinematics(&env.model, &mut env.kin_now, &env.q);
         Ok(env)
@@ -134,7 +157,88 @@ impl IdealEnv {
         })?;
         self.k_q[s].copy_from(&self.qd_stage);
         self.k_v[s].copy_from(&self.dyn_.qdd);
+        if self.stops {
+            self.stop_reaction(s);
+        }
         Ok(())
+    }
+
+    /// The reaction of the active joint stops on `k_v[s]` at the stage state (the factor of M
+    /// is the stage's): a joint at or beyond a limit whose acceleration points outwards is
+    /// held, `q̈ ← q̈ − M⁻¹ e_i q̈_i / (M⁻¹)_ii`; three passes, as one hold can push another
+    /// joint into its stop.
+    fn stop_reaction(&mut self, s: usize) {
+        for _pass in 0..3 {
+            let mut any = false;
+            for i in 0..self.q_stage.len() {
+                let (x, a) = (self.q_stage[i], self.k_v[s][i]);
+                if (x >= self.upper[i] && a > 0.0) || (x <= self.lower[i] && a < 0.0) {
+                    any = true;
+                    self.col.fill(0.0);
+                    self.col[i] = 1.0;
+                    kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
+                    let mii = self.col[i];
+                    if mii > 0.0 {
+                        self.k_v[s].axpy(-a / mii, &self.col, 1.0);
+                    }
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+
+    /// Inelastic stop after a torque step: clamp q to the limits and remove the outward
+    /// velocity of a stopped joint by the dynamically consistent impulse
+    /// `q̇ ← q̇ − M⁻¹ e_i q̇_i / (M⁻¹)_ii` (M at the clamped state).
+    fn stop_impulse(&mut self) {
+        let mut factored = false;
+        for i in 0..self.q.len() {
+            let (lo, hi) = (self.lower[i], self.upper[i]);
+            let out = if self.q[i] > hi {
+                self.q[i] = hi;
+                self.qd[i] > 0.0
+            } else if self.q[i] < lo {
+                self.q[i] = lo;
+                self.qd[i] < 0.0
+            } else {
+                (self.q[i] >= hi && self.qd[i] > 0.0) || (self.q[i] <= lo && self.qd[i] < 0.0)
+            };
+            if !out {
+                continue;
+            }
+            if !factored {
+                forward_kinematics(&self.model, &mut self.kin, &self.q);
+                kinematics::mass_matrix(&self.model, &self.kin, &mut self.dyn_);
+                if kinematics::cholesky_factor(&mut self.dyn_).is_err() {
+                    self.qd[i] = 0.0;
+                    continue;
+                }
+                factored = true;
+            }
+            self.col.fill(0.0);
+            self.col[i] = 1.0;
+            kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
+            let mii = self.col[i];
+            let s = if mii > 0.0 { self.qd[i] / mii } else { 0.0 };
+            self.qd.axpy(-s, &self.col, 1.0);
+            self.qd[i] = 0.0;
+        }
+    }
+
+    /// Velocity-mode stop: clamp q to the limits and drop the outward velocity.
+    fn stop_clamp(&mut self) {
+        for i in 0..self.q.len() {
+            let (lo, hi) = (self.lower[i], self.upper[i]);
+            if self.q[i] < lo {
+                self.q[i] = lo;
+                self.qd[i] = self.qd[i].max(0.0);
+            } else if self.q[i] > hi {
+                self.q[i] = hi;
+                self.qd[i] = self.qd[i].min(0.0);
+            }
+        }
     }
 
     /// `q_stage = q + h k_q[s]`, `q̇_stage = q̇ + h k_v[s]`.
@@ -239,6 +343,12 @@ impl Environment for IdealEnv {
         }
         std::mem::swap(&mut self.q, &mut self.q_new);
         std::mem::swap(&mut self.qd, &mut self.qd_new);
+        if self.stops {
+            match self.mode {
+                Mode::Torque => self.stop_impulse(),
+                Mode::Velocity => self.stop_clamp(),
+            }
+        }
         self.time += self.dt;
         forward_kinematics(&self.model, &mut self.kin_now, &self.q);
         Ok(StepReport {

@@ -80,7 +80,14 @@ fn run(substeps: usize, seconds: f64) -> (f64, f64, f64) {
         ..Default::default()
     };
     let mut rapier = RapierEnv::new(&src.robot, &model, &options).unwrap();
-    let mut ideal = IdealEnv::new(&model, &IdealOptions { dt }).unwrap();
+    let mut ideal = IdealEnv::new(
+        &model,
+        &IdealOptions {
+            dt,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let q0 = DVector::from_row_slice(&Q0);
     let (mut pa, mut pb) = (Pd::new(&model), Pd::new(&model));
     let (mut qa, mut va, mut qb, mut vb) = (

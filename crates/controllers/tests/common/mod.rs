@@ -1,6 +1,9 @@
 //! Shared fixtures of the controllers tests: robots, the NTU frame-0 mapping, helpers.
 #![allow(dead_code)]
 
+pub mod plant;
+pub mod stand_in;
+
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Vector3};
