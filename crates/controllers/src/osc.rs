@@ -25,6 +25,7 @@ use kinematics::DynamicsData;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::{non_negative, positive};
+use crate::gains::{HasGains, OscGains};
 use crate::limits::{all_finite, clip_to_limits, JointLimitSet};
 use crate::linalg::{cholesky, cholesky_solve, minv_jt, mul_j_x, sym_eigen, MAX_TASK};
 use crate::resolved_rate::analysis_matches;
@@ -473,18 +474,12 @@ fn solve6(
     info
 }
 
-/// Task-space PD gains of the OSC family: `F* = ẍ_d + K_v (ẋ_d − ẋ) + K_p e`.
+/// Parameters of `kind = "osc"`: the task-space gains and the null-space and Λ⁻¹ settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OscParams {
-    /// K_p on the position error (1/s²). Default 400 [STAND-IN: ω_n = 20 rad/s].
-    pub k_p: f64,
-    /// K_v on the linear velocity error (1/s). Default 40 [STAND-IN: critically damped].
-    pub k_v: f64,
-    /// K_p on the orientation error (1/s²); default = `k_p`.
-    pub k_p_orientation: Option<f64>,
-    /// K_v on the angular velocity error (1/s); default = `k_v`.
-    pub k_v_orientation: Option<f64>,
+    /// Task-space PD gains (`[gains]`).
+    pub gains: OscGains,
     /// Joint damping K_d of the null-space torque τ_0 = −K_d q̇ (N·m·s/rad). Default 0 (a square
     /// non-redundant task has Nᵀ = 0 anyway).
     pub null_damping: f64,
@@ -497,14 +492,17 @@ pub struct OscParams {
 impl Default for OscParams {
     fn default() -> Self {
         OscParams {
-            k_p: 400.0,
-            k_v: 40.0,
-            k_p_orientation: None,
-            k_v_orientation: None,
+            gains: OscGains::default(),
             null_damping: 0.0,
             eigen_tolerance: 1e-10,
             task: TaskSelection::Full,
         }
+    }
+}
+
+impl HasGains for OscParams {
+    fn gains_mut(&mut self) -> &mut OscGains {
+        &mut self.gains
     }
 }
 
@@ -518,27 +516,10 @@ impl OscParams {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ControllerError> {
-        non_negative("k_p", self.k_p)?;
-        non_negative("k_v", self.k_v)?;
-        if let Some(v) = self.k_p_orientation {
-            non_negative("k_p_orientation", v)?;
-        }
-        if let Some(v) = self.k_v_orientation {
-            non_negative("k_v_orientation", v)?;
-        }
+        self.gains.validate()?;
         non_negative("null_damping", self.null_damping)?;
         positive("eigen_tolerance", self.eigen_tolerance)?;
         Ok(())
-    }
-
-    /// `(K_p, K_v)` per 6-vector row (linear rows first).
-    pub fn gains6(&self) -> (Vector6<f64>, Vector6<f64>) {
-        let kpo = self.k_p_orientation.unwrap_or(self.k_p);
-        let kvo = self.k_v_orientation.unwrap_or(self.k_v);
-        (
-            Vector6::new(self.k_p, self.k_p, self.k_p, kpo, kpo, kpo),
-            Vector6::new(self.k_v, self.k_v, self.k_v, kvo, kvo, kvo),
-        )
     }
 }
 
@@ -750,7 +731,7 @@ impl Controller for Osc {
         self.common.sol.begin();
     }
     fn step(&mut self, ctx: &StepContext<'_>) -> &Solution {
-        let (kp, kv) = self.params.gains6();
+        let (kp, kv) = self.params.gains.per_row();
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };

@@ -14,6 +14,7 @@ use singularity::TaskSpace;
 use crate::controller::{Controller, StepContext};
 use crate::dls_variable::damping_squared;
 use crate::error::positive;
+use crate::gains::{HasGains, OscGains};
 use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
 use crate::solution::{CommandKind, Solution, Status};
 use crate::ControllerError;
@@ -26,14 +27,8 @@ pub struct OscDlsParams {
     pub lambda_max: f64,
     /// ε on the scaled σ̃_min. Default 0.05 [STAND-IN, §6.5].
     pub epsilon: f64,
-    /// K_p on the position error (1/s²). Default 400 [STAND-IN].
-    pub k_p: f64,
-    /// K_v on the linear velocity error (1/s). Default 40 [STAND-IN].
-    pub k_v: f64,
-    /// K_p on the orientation error (1/s²); default = `k_p`.
-    pub k_p_orientation: Option<f64>,
-    /// K_v on the angular velocity error (1/s); default = `k_v`.
-    pub k_v_orientation: Option<f64>,
+    /// Task-space PD gains (`[gains]`).
+    pub gains: OscGains,
     /// Joint damping of the null-space torque (N·m·s/rad). Default 0.
     pub null_damping: f64,
     /// Relative eigenvalue floor of the pseudo-inverse of Λ⁻¹. Default 1e-10.
@@ -47,14 +42,17 @@ impl Default for OscDlsParams {
         OscDlsParams {
             lambda_max: 0.1,
             epsilon: 0.05,
-            k_p: 400.0,
-            k_v: 40.0,
-            k_p_orientation: None,
-            k_v_orientation: None,
+            gains: OscGains::default(),
             null_damping: 0.0,
             eigen_tolerance: 1e-10,
             task: crate::task::TaskSelection::Full,
         }
+    }
+}
+
+impl HasGains for OscDlsParams {
+    fn gains_mut(&mut self) -> &mut OscGains {
+        &mut self.gains
     }
 }
 
@@ -69,10 +67,7 @@ impl OscDlsParams {
     /// The OSC gains part.
     pub fn osc(&self) -> OscParams {
         OscParams {
-            k_p: self.k_p,
-            k_v: self.k_v,
-            k_p_orientation: self.k_p_orientation,
-            k_v_orientation: self.k_v_orientation,
+            gains: self.gains,
             null_damping: self.null_damping,
             eigen_tolerance: self.eigen_tolerance,
             task: self.task,
@@ -123,7 +118,7 @@ impl Controller for OscDls {
         self.common.sol.begin();
     }
     fn step(&mut self, ctx: &StepContext<'_>) -> &Solution {
-        let (kp, kv) = self.params.osc().gains6();
+        let (kp, kv) = self.params.gains.per_row();
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };

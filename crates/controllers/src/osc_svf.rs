@@ -18,6 +18,7 @@ use singularity::{Svd, TaskSpace};
 
 use crate::controller::{Controller, StepContext};
 use crate::error::positive;
+use crate::gains::{HasGains, OscGains};
 use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
 use crate::resolved_rate::region_status;
 use crate::solution::{CommandKind, Solution};
@@ -32,14 +33,8 @@ pub struct OscSvfParams {
     pub nu: f64,
     /// Minimum singular value σ0 (scaled σ units). Default 0.005 [§9 / §6.5].
     pub sigma0: f64,
-    /// K_p on the position error (1/s²). Default 400 [STAND-IN].
-    pub k_p: f64,
-    /// K_v on the linear velocity error (1/s). Default 40 [STAND-IN].
-    pub k_v: f64,
-    /// K_p on the orientation error (1/s²); default = `k_p`.
-    pub k_p_orientation: Option<f64>,
-    /// K_v on the angular velocity error (1/s); default = `k_v`.
-    pub k_v_orientation: Option<f64>,
+    /// Task-space PD gains (`[gains]`).
+    pub gains: OscGains,
     /// Joint damping of the null-space torque (N·m·s/rad). Default 0.
     pub null_damping: f64,
     /// Relative eigenvalue floor of the pseudo-inverse of Λ⁻¹. Default 1e-10.
@@ -53,14 +48,17 @@ impl Default for OscSvfParams {
         OscSvfParams {
             nu: 10.0,
             sigma0: 0.005,
-            k_p: 400.0,
-            k_v: 40.0,
-            k_p_orientation: None,
-            k_v_orientation: None,
+            gains: OscGains::default(),
             null_damping: 0.0,
             eigen_tolerance: 1e-10,
             task: crate::task::TaskSelection::Full,
         }
+    }
+}
+
+impl HasGains for OscSvfParams {
+    fn gains_mut(&mut self) -> &mut OscGains {
+        &mut self.gains
     }
 }
 
@@ -75,10 +73,7 @@ impl OscSvfParams {
     /// The OSC gains part.
     pub fn osc(&self) -> OscParams {
         OscParams {
-            k_p: self.k_p,
-            k_v: self.k_v,
-            k_p_orientation: self.k_p_orientation,
-            k_v_orientation: self.k_v_orientation,
+            gains: self.gains,
             null_damping: self.null_damping,
             eigen_tolerance: self.eigen_tolerance,
             task: self.task,
@@ -155,7 +150,7 @@ impl Controller for OscSvf {
         self.common.sol.begin();
     }
     fn step(&mut self, ctx: &StepContext<'_>) -> &Solution {
-        let (kp, kv) = self.params.osc().gains6();
+        let (kp, kv) = self.params.gains.per_row();
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };

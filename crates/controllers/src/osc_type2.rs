@@ -33,6 +33,7 @@ use singularity::{Factor, TaskSpace};
 
 use crate::controller::{Controller, StepContext};
 use crate::error::{at_least_one, non_negative, positive, unit_interval};
+use crate::gains::{HasGains, OscGains};
 use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
 use crate::osc_type2_need::{need_step, NeedParams, NeedState};
 use crate::path::{saturated_goal_law, LinePath};
@@ -95,14 +96,8 @@ pub struct OscType2Params {
     pub escape_rate: f64,
     /// *(need)* Largest joint step of the escape target (rad). Default 0.3 [STAND-IN].
     pub escape_step: f64,
-    /// K_p on the position error (1/s²). Default 400 [STAND-IN].
-    pub k_p: f64,
-    /// K_v on the linear velocity error (1/s). Default 40 [STAND-IN].
-    pub k_v: f64,
-    /// K_p on the orientation error (1/s²); default = `k_p`.
-    pub k_p_orientation: Option<f64>,
-    /// K_v on the angular velocity error (1/s); default = `k_v`.
-    pub k_v_orientation: Option<f64>,
+    /// Task-space PD gains (`[gains]`).
+    pub gains: OscGains,
     /// *(paper)* ε_b: boundary region when the analysis' boundary indicator drops below it.
     /// Default sin 5° = 0.0872 [STAND-IN, theory §6.1].
     pub epsilon_boundary: f64,
@@ -168,10 +163,7 @@ impl Default for OscType2Params {
             escape: true,
             escape_rate: 0.1,
             escape_step: 0.3,
-            k_p: 400.0,
-            k_v: 40.0,
-            k_p_orientation: None,
-            k_v_orientation: None,
+            gains: OscGains::default(),
             epsilon_boundary: 5f64.to_radians().sin(),
             epsilon_internal: 0.035,
             hysteresis: 1.2,
@@ -194,6 +186,12 @@ impl Default for OscType2Params {
             eigen_tolerance: 1e-10,
             task: TaskSelection::Full,
         }
+    }
+}
+
+impl HasGains for OscType2Params {
+    fn gains_mut(&mut self) -> &mut OscGains {
+        &mut self.gains
     }
 }
 
@@ -233,10 +231,7 @@ impl OscType2Params {
     /// The OSC gains part.
     pub fn osc(&self) -> OscParams {
         OscParams {
-            k_p: self.k_p,
-            k_v: self.k_v,
-            k_p_orientation: self.k_p_orientation,
-            k_v_orientation: self.k_v_orientation,
+            gains: self.gains,
             null_damping: self.null_damping,
             eigen_tolerance: self.eigen_tolerance,
             task: self.task,
@@ -451,7 +446,14 @@ impl OscType2 {
         let p = &self.params;
         let x = ctx.kin.world_from_tip.translation.vector;
         let v = ctx.kin.tip_twist.fixed_rows::<3>(0).into_owned();
-        let f = saturated_goal_law(&x, &v, &self.x_goal, p.k_p, p.k_v, p.fold_back_speed);
+        let f = saturated_goal_law(
+            &x,
+            &v,
+            &self.x_goal,
+            p.gains.k_p,
+            p.gains.k_v,
+            p.fold_back_speed,
+        );
         Vector6::new(f.x, f.y, f.z, tracking[3], tracking[4], tracking[5])
     }
 
@@ -599,7 +601,7 @@ impl Controller for OscType2 {
 
     fn step(&mut self, ctx: &StepContext<'_>) -> &Solution {
         let p = self.params;
-        let (kp, kv) = p.osc().gains6();
+        let (kp, kv) = p.gains.per_row();
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };

@@ -23,6 +23,7 @@ use crate::controller::Controller;
 use crate::dls::{Dls, DlsParams};
 use crate::dls_selective::{DlsSelective, DlsSelectiveParams};
 use crate::dls_variable::{DlsVariable, DlsVariableParams};
+use crate::gains::with_flat_gains;
 use crate::osc::{Osc, OscParams};
 use crate::osc_dls::{OscDls, OscDlsParams};
 use crate::osc_svf::{OscSvf, OscSvfParams};
@@ -57,13 +58,13 @@ pub enum ControllerSpec {
     /// Mamunuzzaman and Mareczek's (2023) virtual control.
     VirtualControl(VirtualControlParams),
     /// Operational-space control (pseudo-inverse of Λ⁻¹).
-    Osc(OscParams),
+    Osc(#[serde(deserialize_with = "with_flat_gains")] OscParams),
     /// OSC with DLS damping of Λ⁻¹ (type-I baseline).
-    OscDls(OscDlsParams),
+    OscDls(#[serde(deserialize_with = "with_flat_gains")] OscDlsParams),
     /// OSC on the SVF-filtered Jacobian (type-I baseline).
-    OscSvf(OscSvfParams),
+    OscSvf(#[serde(deserialize_with = "with_flat_gains")] OscSvfParams),
     /// The type-II paper's type-II algorithm.
-    OscType2(OscType2Params),
+    OscType2(#[serde(deserialize_with = "with_flat_gains")] OscType2Params),
 }
 
 impl ControllerSpec {

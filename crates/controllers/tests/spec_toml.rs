@@ -19,9 +19,9 @@ const EXAMPLES: &[&str] = &[
     "kind = \"svf\"\nnu = 10.0\nsigma0 = 0.005",
     "kind = \"sc_adjoint\"\nv_max = 0.5\nomega_max = 2.0\nqd_max = 3.0\nvicinity = 0.035\ncancel = true",
     "kind = \"virtual_control\"\nepsilon = 0.035\nnull_input = \"align\"\nnull_gain = 2.0",
-    "kind = \"osc\"\nk_p = 400.0\nk_v = 40.0",
-    "kind = \"osc_dls\"\nlambda_max = 0.1\nepsilon = 0.05\nk_p = 400.0\nk_v = 40.0",
-    "kind = \"osc_svf\"\nnu = 10.0\nsigma0 = 0.005\nk_p = 400.0\nk_v = 40.0",
+    "kind = \"osc\"\ngains = { k_p = 400.0, k_v = 40.0 }",
+    "kind = \"osc_dls\"\nlambda_max = 0.1\nepsilon = 0.05\n[gains]\nk_p = 400.0\nk_v = 40.0",
+    "kind = \"osc_svf\"\nnu = 10.0\nsigma0 = 0.005\ngains.k_p = 400.0\ngains.k_v = 40.0",
     "kind = \"osc_type2\"\nepsilon_boundary = 0.0872\nepsilon_internal = 0.035\nhysteresis = 1.2\nboundary_jacobian = \"last_full_rank\"\nnull_space_motion = true\nk_potential = 2.0\nblend = false",
 ];
 
@@ -58,9 +58,11 @@ fn nested_in_a_scenario_table() {
         r#"
         [controller]
         kind = "osc_type2"
+        null_space_motion = false
+
+        [controller.gains]
         k_p = 400.0
         k_v = 40.0
-        null_space_motion = false
 
         [goal]
         kind = "line"
@@ -92,7 +94,8 @@ fn invalid_parameters_name_the_field() {
         ("kind = \"sc_adjoint\"\nhysteresis = 0.5", "hysteresis"),
         ("kind = \"sc_adjoint\"\nv_max = -1.0", "v_max"),
         ("kind = \"virtual_control\"\nnull_gain = -2.0", "null_gain"),
-        ("kind = \"osc\"\nk_p = -1.0", "k_p"),
+        ("kind = \"osc\"\ngains.k_p = -1.0", "gains.k_p"),
+        ("kind = \"osc_svf\"\nk_v = -1.0", "gains.k_v"),
         ("kind = \"osc_dls\"\nlambda_max = 0.0", "lambda_max"),
         (
             "kind = \"osc_type2\"\nepsilon_internal = nan",
@@ -245,4 +248,38 @@ fn status_names_and_mode_changes() {
         changes,
         ["tracking", "boundary_fold_back", "resuming", "tracking"]
     );
+}
+
+/// The torque family's gains: the flat keys of the older format load into the same
+/// `[gains]` table; giving both is an error naming the key; unknown keys stay errors.
+#[test]
+fn flat_gain_keys_still_load_and_both_forms_at_once_is_an_error() {
+    for kind in ["osc", "osc_dls", "osc_svf", "osc_type2"] {
+        let flat: ControllerSpec = toml::from_str(&format!(
+            "kind = \"{kind}\"\nk_p = 100.0\nk_v = 20.0\nk_p_orientation = 50.0\nnull_damping = 0.5"
+        ))
+        .unwrap_or_else(|e| panic!("{kind}: {e}"));
+        let nested: ControllerSpec = toml::from_str(&format!(
+            "kind = \"{kind}\"\nnull_damping = 0.5\n[gains]\nk_p = 100.0\nk_v = 20.0\nk_p_orientation = 50.0"
+        ))
+        .unwrap_or_else(|e| panic!("{kind}: {e}"));
+        assert_eq!(flat, nested, "{kind}");
+        assert_ne!(flat, ControllerSpec::default_for(kind).unwrap(), "{kind}");
+        let both = toml::from_str::<ControllerSpec>(&format!(
+            "kind = \"{kind}\"\nk_v = 20.0\ngains.k_p = 100.0"
+        ))
+        .expect_err("flat and nested at once must fail")
+        .to_string();
+        assert!(
+            both.contains("`k_v`") && both.contains("gains"),
+            "{kind}: {both}"
+        );
+        let unknown = toml::from_str::<ControllerSpec>(&format!("kind = \"{kind}\"\nk_q = 1.0"))
+            .expect_err("unknown key must fail")
+            .to_string();
+        assert!(unknown.contains("k_q"), "{kind}: {unknown}");
+        let unknown_gain =
+            toml::from_str::<ControllerSpec>(&format!("kind = \"{kind}\"\ngains.k_q = 1.0"));
+        assert!(unknown_gain.is_err(), "{kind}");
+    }
 }
