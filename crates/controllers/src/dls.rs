@@ -86,7 +86,9 @@ pub fn damped_solve(
             return true;
         }
     }
-    let m = j.nrows().min(MAX_TASK).min(xdot.len());
+    let m = j.nrows();
+    debug_assert!(m <= MAX_TASK, "at most 6 task rows");
+    debug_assert_eq!(xdot.len(), m, "ẋ has one entry per task row");
     let mut a = Matrix6::zeros();
     jjt(j, &mut a);
     for i in 0..m {

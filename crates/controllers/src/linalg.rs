@@ -183,8 +183,10 @@ pub fn minv_jt(
     out: &mut DMatrix<f64>,
     scratch: &mut DVector<f64>,
 ) {
-    let n = j.ncols().min(out.nrows()).min(scratch.len());
-    let m = rows.min(j.nrows()).min(out.ncols());
+    let (n, m) = (j.ncols(), rows);
+    debug_assert!(m <= j.nrows() && m <= out.ncols(), "rows");
+    debug_assert_eq!(out.nrows(), n, "M⁻¹Jᵀ buffer");
+    debug_assert_eq!(scratch.len(), n, "scratch");
     for r in 0..m {
         for c in 0..n {
             scratch[c] = j[(r, c)];
@@ -198,8 +200,9 @@ pub fn minv_jt(
 
 /// `(J m×n, X n×m) => out = J X` (leading m×m block).
 pub fn mul_j_x(j: &DMatrix<f64>, x: &DMatrix<f64>, rows: usize, out: &mut Matrix6<f64>) {
-    let m = rows.min(j.nrows()).min(x.ncols()).min(MAX_TASK);
-    let n = j.ncols().min(x.nrows());
+    let (m, n) = (rows, j.ncols());
+    debug_assert!(m <= j.nrows() && m <= x.ncols() && m <= MAX_TASK, "rows");
+    debug_assert_eq!(x.nrows(), n, "X");
     for r in 0..m {
         for c in 0..m {
             let mut s = 0.0;
@@ -213,8 +216,9 @@ pub fn mul_j_x(j: &DMatrix<f64>, x: &DMatrix<f64>, rows: usize, out: &mut Matrix
 
 /// `out = Jᵀ y` (n), first `rows` rows of J.
 pub fn jt_y(j: &DMatrix<f64>, rows: usize, y: &Vector6<f64>, out: &mut DVector<f64>) {
-    let n = j.ncols().min(out.len());
-    let m = rows.min(j.nrows()).min(MAX_TASK);
+    let (m, n) = (rows, j.ncols());
+    debug_assert!(m <= j.nrows() && m <= MAX_TASK, "rows");
+    debug_assert_eq!(out.len(), n, "Jᵀy buffer");
     for c in 0..n {
         let mut s = 0.0;
         for r in 0..m {
@@ -226,8 +230,9 @@ pub fn jt_y(j: &DMatrix<f64>, rows: usize, y: &Vector6<f64>, out: &mut DVector<f
 
 /// `out = J x` (m), first `rows` rows of J.
 pub fn j_x(j: &DMatrix<f64>, rows: usize, x: &DVector<f64>, out: &mut Vector6<f64>) {
-    let n = j.ncols().min(x.len());
-    let m = rows.min(j.nrows()).min(MAX_TASK);
+    let (m, n) = (rows, j.ncols());
+    debug_assert!(m <= j.nrows() && m <= MAX_TASK, "rows");
+    debug_assert_eq!(x.len(), n, "x");
     for r in 0..m {
         let mut s = 0.0;
         for c in 0..n {
@@ -248,8 +253,9 @@ pub fn svd_apply(
     x: &DVector<f64>,
     out: &mut DVector<f64>,
 ) {
-    let m = svd.u.nrows().min(x.len());
-    let n = svd.v.nrows().min(out.len());
+    let (m, n) = (svd.u.nrows(), svd.v.nrows());
+    debug_assert_eq!(x.len(), m, "x has one entry per task row");
+    debug_assert_eq!(out.len(), n, "out has one entry per joint");
     let k = svd.sigma.len().min(svd.u.ncols()).min(svd.v.ncols());
     out.fill(0.0);
     for i in 0..k {

@@ -112,7 +112,11 @@ impl OscWorkspace {
         jdqd: &Vector6<f64>,
     ) -> (Vector6<f64>, Vector6<f64>) {
         let k = self.rows;
-        let n = self.minv_jt.nrows().min(b.len()).min(g.len());
+        let n = self.minv_jt.nrows();
+        debug_assert!(
+            b.len() == n && g.len() == n,
+            "b and g have one entry per joint"
+        );
         // J̄ᵀ x = Λ (M⁻¹Jᵀ)ᵀ x
         let (mut jb, mut jg) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
         for r in 0..k {
@@ -246,8 +250,10 @@ pub fn solve(
     ws: &mut OscWorkspace,
     tau: &mut DVector<f64>,
 ) -> OscInfo {
-    let k = rows.min(j.nrows()).min(MAX_TASK);
-    let n = j.ncols().min(tau.len()).min(joint_bias.len());
+    let (k, n) = (rows, j.ncols());
+    debug_assert!(k <= j.nrows() && k <= MAX_TASK, "rows");
+    debug_assert_eq!(tau.len(), n, "τ buffer");
+    debug_assert_eq!(joint_bias.len(), n, "b + g");
     let exact6 = k == 6
         && j.nrows() == 6
         && j.ncols() == 6
@@ -284,15 +290,16 @@ pub fn solve(
     }
     // + Nᵀ τ_0 = τ_0 − Jᵀ Λ J M⁻¹ τ_0
     if let Some(t0) = tau0 {
-        let nn = n.min(t0.len()).min(ws.scratch.len());
-        for c in 0..nn {
+        debug_assert_eq!(t0.len(), n, "τ_0");
+        debug_assert_eq!(ws.scratch.len(), n, "scratch");
+        for c in 0..n {
             ws.scratch[c] = t0[c];
         }
         kinematics::cholesky_solve_in_place(chol_m, &mut ws.scratch);
         let mut w = Vector6::zeros();
         for r in 0..k {
             let mut s = 0.0;
-            for c in 0..nn {
+            for c in 0..n {
                 s += j[(r, c)] * ws.scratch[c];
             }
             w[r] = s;
@@ -306,7 +313,7 @@ pub fn solve(
             v[r] = s;
         }
         let mut norm2 = 0.0;
-        for c in 0..nn {
+        for c in 0..n {
             let mut s = t0[c];
             for r in 0..k {
                 s -= j[(r, c)] * v[r];

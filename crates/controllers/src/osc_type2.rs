@@ -551,13 +551,9 @@ impl OscType2 {
             0.0
         };
         for i in 0..self.tau0.len() {
-            let vn = if kick != 0.0 {
-                svd.v.get((i, m - 1)).copied().unwrap_or(0.0)
-            } else {
-                0.0
-            };
-            let g = self.potential.gradient.get(i).copied().unwrap_or(0.0) + kick * vn;
-            let qd = ctx.kin.qd.get(i).copied().unwrap_or(0.0);
+            let vn = if kick != 0.0 { svd.v[(i, m - 1)] } else { 0.0 };
+            let g = self.potential.gradient[i] + kick * vn;
+            let qd = ctx.kin.qd[i];
             self.tau0[i] = if p.null_space_motion {
                 -p.k_potential * g
             } else {
@@ -758,7 +754,7 @@ impl Controller for OscType2 {
                         );
                         let mut a_c = Vector6::zeros();
                         for i in 0..k {
-                            a_c[i] = self.tau_full.get(i).copied().unwrap_or(0.0);
+                            a_c[i] = self.tau_full[i];
                         }
                         for (t, v) in self.tau0.iter_mut().zip(ctx.kin.qd.iter()) {
                             *t = -p.null_damping * v;

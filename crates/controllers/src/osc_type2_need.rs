@@ -200,6 +200,7 @@ pub(crate) fn need_step(
     let mut min_ratio = 1.0f64;
     let dyn_ = &common.dynamics;
     for (i, hi) in h.iter_mut().enumerate().take(m) {
+        // σ_i = 0 past min(m, n): a task with more rows than joints is singular there
         let sigma = svd.sigma.get(i).copied().unwrap_or(0.0);
         let (mut dem_v, mut dem_a) = (0.0, 0.0);
         for row in 0..m {
@@ -233,6 +234,7 @@ pub(crate) fn need_step(
     // escape from a collapsed Type-2 direction (and damping of it)
     let mut a = a;
     let last = m - 1;
+    // σ = 0 past min(m, n), as above
     let sigma_s = svd.sigma.get(last).copied().unwrap_or(0.0);
     let collapse = if h[last] > 0.0 {
         1.0 - sigma_s / h[last]

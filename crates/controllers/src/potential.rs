@@ -57,8 +57,11 @@ pub fn alignment_potential(
     d_hat: &Vector6<f64>,
     ws: &mut PotentialWorkspace,
 ) -> f64 {
-    let m = map.dim().min(svd.u.nrows()).min(6);
-    let n = jac.ncols().min(ws.gradient.len()).min(svd.v.nrows());
+    let m = map.dim();
+    let n = jac.ncols();
+    debug_assert_eq!(svd.u.nrows(), m, "U has one row per task row");
+    debug_assert_eq!(svd.v.nrows(), n, "V has one row per joint");
+    debug_assert_eq!(ws.gradient.len(), n, "gradient buffer");
     let kmin = svd.sigma.len().min(m);
     ws.gradient.fill(0.0);
     // projections p_i = ũ_iᵀ d̂

@@ -218,12 +218,11 @@ pub fn solve(
     qd: &mut DVector<f64>,
 ) -> ScOutput {
     let svd = input.svd;
-    let n = svd
-        .sigma
-        .len()
-        .min(qd.len())
-        .min(input.xdot_scaled.len())
-        .min(input.hat_from_scaled.len());
+    // square task (checked at build): σ, q̇ and ẋ̃ all have n entries
+    let n = svd.sigma.len();
+    debug_assert_eq!(qd.len(), n, "q̇ buffer");
+    debug_assert_eq!(input.xdot_scaled.len(), n, "ẋ̃");
+    debug_assert!(input.hat_from_scaled.len() >= n, "D");
     let mut out = ScOutput::default();
     qd.fill(0.0);
     let x = input.xdot_scaled;
@@ -473,10 +472,11 @@ impl VelocityMethod for ScAdjoint {
         let map = input.map;
         let m = map.dim();
         let x = input.xdot_scaled;
+        debug_assert_eq!(x.len(), m, "ẋ̃ has one entry per task row");
         // η: √2 for mixed commands, 1 for pure ones
         let (mut lin, mut ang) = (0.0, 0.0);
         for (i, &r) in map.rows().iter().enumerate() {
-            let v = x.get(i).copied().unwrap_or(0.0);
+            let v = x[i];
             if r < 3 {
                 lin += v * v;
             } else {

@@ -127,7 +127,8 @@ pub fn solve_rank(
     zeta: &mut DVector<f64>,
     qd: &mut DVector<f64>,
 ) -> usize {
-    let m = svd.u.nrows().min(xdot_scaled.len());
+    let m = svd.u.nrows();
+    debug_assert_eq!(xdot_scaled.len(), m, "ẋ̃ has one entry per task row");
     let k = svd.sigma.len();
     let rank = rank.min(k);
     for (i, z) in zeta.iter_mut().enumerate() {
@@ -218,7 +219,7 @@ impl VelocityMethod for VirtualControl {
             let nx = x.norm();
             let mut d = Vector6::zeros();
             if nx > 0.0 {
-                for i in 0..m.min(x.len()) {
+                for i in 0..m {
                     d[i] = x[i] / nx;
                 }
             }
@@ -270,8 +271,8 @@ impl VelocityMethod for VirtualControl {
                 &mut self.fold,
             );
             let mut demand = 0.0;
-            for i in 0..input.map.dim().min(svd.u.nrows()) {
-                demand += svd.u[(i, last)] * input.xdot_scaled.get(i).copied().unwrap_or(0.0);
+            for i in 0..input.map.dim() {
+                demand += svd.u[(i, last)] * input.xdot_scaled[i];
             }
             type2 = c.abs() > self.params.type2_rate;
             reachable = !type2 || demand * c > 0.0;

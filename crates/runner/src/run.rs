@@ -415,7 +415,8 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
         if !s.obstacles.is_empty() {
             obs.contact_force.push(force_sum);
         }
-        if opts.out.is_some() {
+        // only build the sample the recorder keeps (`()` keeps none; MCAP decimates by rate)
+        if recorder.wants(t) {
             let view = StepView {
                 t,
                 q: &q,
