@@ -11,7 +11,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use controllers::{
-    dls, ControlStack, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile, TaskMap,
+    dls_solve, ControlStack, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile,
+    TaskMap,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use kinematics::{update_kinematics, KinematicsData};
@@ -64,14 +65,14 @@ fn bench(c: &mut Criterion) {
     let mut out = DVector::zeros(6);
     let dp = DlsParams::default();
     g.bench_function("dls core (Cholesky of J̃J̃ᵀ + λ²I)", |b| {
-        b.iter(|| dls::solve(black_box(&j), black_box(&xd), &dp, &mut out))
+        b.iter(|| dls_solve(black_box(&j), black_box(&xd), &dp, &mut out))
     });
     g.bench_function("dls step without analysis (FK + J + core)", |b| {
         b.iter(|| {
             kinematics::forward_kinematics(&model, &mut kin, black_box(&q));
             kinematics::tip_jacobian(&model, &mut kin);
             map.jacobian(&kin.jacobian, Some(params.length()), &mut j);
-            dls::solve(&j, black_box(&xd), &dp, &mut out)
+            dls_solve(&j, black_box(&xd), &dp, &mut out)
         })
     });
 

@@ -1,6 +1,6 @@
 //! Selective damping of the smallest mode (numerical filtering, theory §8):
 //! `q̇ = Σ_{i<n} ṽ_i ũ_iᵀ ẋ̃/σ̃_i + ṽ_n σ̃_n/(σ̃_n² + λ²) ũ_nᵀ ẋ̃`, λ² from the variable law
-//! (the λ² form of [`crate::dls_variable`]).
+//! (the λ² form of `dls_variable`).
 //!
 //! With `all_small_modes` every mode with σ̃_i < ε gets its own `λ_i² = (1 − (σ̃_i/ε)²) λ_max²`
 //! (useful at multiply singular poses such as the NTU arm's q = 0, rank 3).

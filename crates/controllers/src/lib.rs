@@ -2,10 +2,11 @@
 //! the singularity-consistent adjoint method, Mamunuzzaman and Mareczek's (2023) virtual control, and operational-space
 //! control with the type-II paper's type-II handling.
 //!
-//! Layered API (house style P5):
-//! * a **core function per method over plain matrices** (`dls::solve(J̃, ẋ̃, params, q̇)`,
-//!   `svf::solve(svd, ẋ̃, ν, σ0, q̇)`, `sc_adjoint::solve(..)`, `osc::solve(J, chol M, b+g, F*,
-//!   ..)`, …);
+//! Layered API (house style P5); every item is exported once, flat, from the crate root (the
+//! modules are private, one file per algorithm):
+//! * a **core function per method over plain matrices** ([`dls_solve`]`(J̃, ẋ̃, params, q̇)`,
+//!   [`svf_solve`]`(svd, ẋ̃, ν, σ0, q̇)`, [`sc_adjoint_solve`], [`osc_solve`]`(J, chol M, b+g,
+//!   F*, ..)`, …);
 //! * a thin [`Controller`] over `(model, kinematics, analysis, goal, t)` ([`StepContext`]),
 //!   returning a [`Solution`]: the command (joint velocity or torque, preallocated), a
 //!   [`Status`] (reaching a singularity is a status, never an error) and [`Diagnostics`];
@@ -39,39 +40,42 @@
 #![deny(bare_trait_objects)]
 
 mod controller;
-pub mod dls;
-pub mod dls_selective;
-pub mod dls_variable;
+mod dls;
+mod dls_selective;
+mod dls_variable;
 mod error;
 mod fold_rate;
 mod frames;
 mod gains;
 mod goal_spec;
 mod limits;
-pub mod linalg;
+mod linalg;
 mod orientation;
-pub mod osc;
-pub mod osc_dls;
-pub mod osc_svf;
-pub mod osc_type2;
-pub mod osc_type2_need;
-pub mod path;
-pub mod pinv;
-pub mod potential;
+mod osc;
+mod osc_dls;
+mod osc_svf;
+mod osc_type2;
+mod osc_type2_need;
+mod path;
+mod pinv;
+mod potential;
 mod resolved_rate;
-pub mod sc_adjoint;
+mod sc_adjoint;
 mod solution;
 mod spec;
-pub mod sr_inverse;
+mod sr_inverse;
 mod stack;
-pub mod svf;
+mod svf;
 mod task;
 mod trajectory;
-pub mod virtual_control;
+mod virtual_control;
 
 pub use controller::{Controller, StepContext};
+pub use dls::{damped_solve, solve as dls_solve};
 pub use dls::{Dls, DlsParams};
+pub use dls_selective::solve as dls_selective_solve;
 pub use dls_selective::{DlsSelective, DlsSelectiveParams};
+pub use dls_variable::{damping_squared as variable_damping_squared, solve as dls_variable_solve};
 pub use dls_variable::{DlsVariable, DlsVariableParams};
 pub use error::ControllerError;
 pub use frames::{point_in_world, rotation_in_world, world_from_fixed_link, FixedFrame};
@@ -79,22 +83,36 @@ pub use gains::OscGains;
 pub use goal_spec::{CircleSpec, GoalSpec, HoldSpec, LineSpec, OrientationSpec, WaypointsSpec};
 pub use limits::{clip_to_limits, scale_to_limits, JointLimitSet};
 pub use orientation::{log_map, orientation_error, orientation_error_cross};
+pub use osc::{solve as osc_solve, task_acceleration, VELOCITY_GUARD_GAIN};
 pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};
 pub use osc_dls::{OscDls, OscDlsParams};
+pub use osc_svf::filtered_jacobian;
 pub use osc_svf::{OscSvf, OscSvfParams};
+pub use osc_type2::{desired_indicator, triangle_indicator};
 pub use osc_type2::{BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant};
+pub use osc_type2_need::{project_reach, shell_distance, ReachProjection};
 pub use path::{saturated_goal_law, LinePath};
+pub use pinv::solve as pinv_solve;
 pub use pinv::{Pinv, PinvParams};
+pub use potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
 pub use resolved_rate::{ResolvedRate, VelocityInput, VelocityMethod};
+pub use sc_adjoint::{
+    closed_form_split, smallest_sigma_rate, solve as sc_adjoint_solve, ScInput, ScOutput,
+};
 pub use sc_adjoint::{ScAdjoint, ScAdjointParams, ScBranch, ScState};
 pub use solution::{CommandKind, Diagnostics, ModeTracker, Solution, Status, Transition};
 pub use spec::ControllerSpec;
+pub use sr_inverse::{damping as sr_damping, solve as sr_inverse_solve};
 pub use sr_inverse::{SrInverse, SrInverseParams};
 pub use stack::{world_from_tip_at, ControlStack, StackError};
+pub use svf::{filter as svf_filter, solve as svf_solve};
 pub use svf::{Svf, SvfParams};
 pub use task::{TaskMap, TaskSelection, TrackingError};
 pub use trajectory::{
     Circle, Goal, Hold, Line, MinJerk, OrientationProfile, Reference, Segment, Trajectory,
     Waypoints,
+};
+pub use virtual_control::{
+    solve as virtual_control_solve, solve_rank as virtual_control_solve_rank,
 };
 pub use virtual_control::{NullInput, VirtualControl, VirtualControlParams};

@@ -144,36 +144,6 @@ pub fn sym_eigen(a: &Matrix6<f64>, k: usize, vals: &mut Vector6<f64>, vecs: &mut
     }
 }
 
-/// `y = f(Λ⁻¹) x` for a symmetric decomposition `Q diag(e) Qᵀ`: `y = Q diag(f(e_i)) Qᵀ x`.
-pub fn apply_spectral(
-    vals: &Vector6<f64>,
-    vecs: &Matrix6<f64>,
-    k: usize,
-    gain: impl Fn(usize, f64) -> f64,
-    x: &Vector6<f64>,
-    y: &mut Vector6<f64>,
-) {
-    let k = k.min(MAX_TASK);
-    let mut c = Vector6::zeros();
-    for i in 0..k {
-        let mut s = 0.0;
-        for r in 0..k {
-            s += vecs[(r, i)] * x[r];
-        }
-        c[i] = s * gain(i, vals[i]);
-    }
-    for r in 0..k {
-        let mut s = 0.0;
-        for i in 0..k {
-            s += vecs[(r, i)] * c[i];
-        }
-        y[r] = s;
-    }
-    for r in k..MAX_TASK {
-        y[r] = 0.0;
-    }
-}
-
 /// `(L, J m×n) => out = M⁻¹ Jᵀ` (n×m) column by column with the Cholesky factor L of M;
 /// `scratch` has length n.
 pub fn minv_jt(
@@ -225,23 +195,6 @@ pub fn jt_y(j: &DMatrix<f64>, rows: usize, y: &Vector6<f64>, out: &mut DVector<f
             s += j[(r, c)] * y[r];
         }
         out[c] = s;
-    }
-}
-
-/// `out = J x` (m), first `rows` rows of J.
-pub fn j_x(j: &DMatrix<f64>, rows: usize, x: &DVector<f64>, out: &mut Vector6<f64>) {
-    let (m, n) = (rows, j.ncols());
-    debug_assert!(m <= j.nrows() && m <= MAX_TASK, "rows");
-    debug_assert_eq!(x.len(), n, "x");
-    for r in 0..m {
-        let mut s = 0.0;
-        for c in 0..n {
-            s += j[(r, c)] * x[c];
-        }
-        out[r] = s;
-    }
-    for r in m..MAX_TASK {
-        out[r] = 0.0;
     }
 }
 

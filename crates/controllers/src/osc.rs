@@ -10,7 +10,7 @@
 //! **Λ is never formed by inverting Λ⁻¹ near a singularity**: M⁻¹Jᵀ is solved with the
 //! Cholesky factor of M, Λ⁻¹ is decomposed `Q diag(e) Qᵀ` (Jacobi, m ≤ 6), and Λ is built as
 //! `Q diag(f(e)) Qᵀ` with `f = 1/e` above a relative floor (pseudo-inverse), `e/(e² + λ²)`
-//! (DLS, [`crate::osc_dls`]), or by Cholesky only where Λ⁻¹ is known to be well conditioned
+//! (DLS, [`crate::OscDls`]), or by Cholesky only where Λ⁻¹ is known to be well conditioned
 //! (filtered or collapsed tasks).
 //!
 //! Everything works in the scaled task metric of the analysis (`J̃ = W J`, `F̃* = W F*`); Λ̃ is

@@ -1,6 +1,6 @@
 //! Type-I baseline of the type-II paper (IJARS 2019): OSC on the singular-value-filtered Jacobian (theory §9).
 //!
-//! `J̃_f = Ũ h(Σ̃) Ṽᵀ` (h of [`crate::svf::filter`], so every singular value is ≥ σ0) replaces
+//! `J̃_f = Ũ h(Σ̃) Ṽᵀ` (h of [`crate::svf_filter`], so every singular value is ≥ σ0) replaces
 //! J̃ in the OSC law, i.e. OSC of the "filtered arm": `Λ̃_f = (J̃_f M⁻¹ J̃_fᵀ)⁻¹` (Cholesky;
 //! well conditioned by construction) and `τ = J̃_fᵀ Λ̃_f W(F* − J̇q̇) + b + g`. The resulting task
 //! acceleration of the real arm is exactly `J̃ M⁻¹ J̃_fᵀ Λ̃_f F̃* = Ũ diag(σ̃_i/h(σ̃_i)) Ũᵀ F̃*`,

@@ -60,7 +60,7 @@ pub enum BoundaryJacobian {
 pub enum Type2Variant {
     /// Handling on need (default): the reference is bent inside the reachable shell, and each
     /// singular direction is collapsed only as far as the joint velocity and torque limits
-    /// require ([`crate::osc_type2_need`]).
+    /// require (`osc_type2_need.rs`).
     #[default]
     Need,
     /// The literal reconstruction of the type-II paper (IJARS 2019): σ-band state machine with fold-back and
@@ -137,7 +137,7 @@ pub struct OscType2Params {
     /// k_V of τ_0 = −k_V ∇V (N·m per unit gradient). Default 2 [STAND-IN].
     pub k_potential: f64,
     /// κ of the symmetry-breaking term `−k_V κ V sign(∇V·ṽ_s) ṽ_s` added to τ_0 (see
-    /// [`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
+    /// [`crate::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
     pub symmetry_breaking: f64,
     /// K_d of τ_0 = −K_d q̇ in the internal mode (N·m·s/rad). Default 0.15 [STAND-IN: about
     /// critical for the stand-in arm's light q1/q3 null motion].

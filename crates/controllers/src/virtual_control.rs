@@ -53,7 +53,7 @@ pub struct VirtualControlParams {
     /// k_null (rad/s per unit of ∇V). Default 2 [STAND-IN].
     pub null_gain: f64,
     /// κ of the symmetry-breaking term added along the smallest mode's null direction
-    /// ([`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
+    /// ([`crate::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
     pub symmetry_breaking: f64,
     /// Closed-loop gain K (1/s). Default 20 [STAND-IN].
     pub gain: f64,

@@ -5,8 +5,8 @@
 mod common;
 
 use common::*;
-use controllers::potential::{alignment_potential, PotentialWorkspace};
 use controllers::TaskMap;
+use controllers::{alignment_potential, PotentialWorkspace};
 use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use kinematics::{jacobian_directional, jacobian_partial};
 use nalgebra::{DVector, Matrix6xX, Vector6};

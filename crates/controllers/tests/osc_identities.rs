@@ -7,8 +7,8 @@ mod common;
 
 use common::plant::Plant;
 use common::*;
-use controllers::osc::{solve, LambdaInverse, OscWorkspace};
 use controllers::*;
+use controllers::{osc_solve, LambdaInverse, OscWorkspace};
 use kinematics::{
     cholesky_factor, coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData,
     KinematicsData,
@@ -67,7 +67,7 @@ fn reference_values_and_dynamically_consistent_inverse_at_the_generic_pose() {
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
     let bias = &s.dy.coriolis + &s.dy.gravity;
-    solve(
+    osc_solve(
         &j,
         6,
         &s.dy.chol,
@@ -113,7 +113,7 @@ fn collapsed_projector_at_the_shoulder_singularity_moves_joints_1_and_3() {
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
     let bias = DVector::zeros(6);
-    solve(
+    osc_solve(
         &jc,
         5,
         &s.dy.chol,
@@ -144,7 +144,7 @@ fn collapsed_projector_at_the_shoulder_singularity_moves_joints_1_and_3() {
     // the OSC null torque through the core: τ_0 = e1 projected is pure null motion
     let mut tau0 = DVector::zeros(6);
     tau0[0] = 1.0;
-    let info = solve(
+    let info = osc_solve(
         &jc,
         5,
         &s.dy.chol,
@@ -246,7 +246,7 @@ fn textbook_form_with_mu_and_p_equals_the_joint_space_form() {
     let bias = &dy.coriolis + &dy.gravity;
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
-    solve(
+    osc_solve(
         &j,
         6,
         &dy.chol,

@@ -7,8 +7,8 @@ mod common;
 
 use common::plant::Plant;
 use common::*;
-use controllers::sc_adjoint::{self, ScInput, ScState};
 use controllers::*;
+use controllers::{ScInput, ScOutput, ScState};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use singularity::{adjugate_from_svd, analyze, AnalysisParams, SingularityData};
 
@@ -81,11 +81,7 @@ fn planar_2r_adjugate_numbers_of_case_11() {
 }
 
 /// The SC core at one configuration of the planar 2R for a world command `u`.
-fn core_at(
-    theta: [f64; 2],
-    u: [f64; 2],
-    cancel: bool,
-) -> (DVector<f64>, sc_adjoint::ScOutput, DMatrix<f64>) {
+fn core_at(theta: [f64; 2], u: [f64; 2], cancel: bool) -> (DVector<f64>, ScOutput, DMatrix<f64>) {
     let model = robot_model::sample::planar_2r();
     let task = TaskSelection::PlanarPosition.task_space();
     let mut kin = kinematics::KinematicsData::new(&model);
@@ -102,7 +98,7 @@ fn core_at(
     let d = [l / (p.v_max * l), l / (p.v_max * l)];
     let mut st = ScState::default();
     let mut qd = DVector::zeros(2);
-    let out = sc_adjoint::solve(
+    let out = sc_adjoint_solve(
         &ScInput {
             svd: &data.report.scaled,
             xdot_scaled: &x,

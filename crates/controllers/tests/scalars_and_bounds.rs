@@ -4,7 +4,10 @@
 
 mod common;
 
-use controllers::{dls, dls_selective, dls_variable, pinv, sr_inverse, svf};
+use controllers::{
+    dls_selective_solve, dls_solve, dls_variable_solve, pinv_solve, sr_damping, sr_inverse_solve,
+    svf_filter, svf_solve, variable_damping_squared,
+};
 use nalgebra::{DMatrix, DVector};
 use singularity::Svd;
 
@@ -25,19 +28,19 @@ fn svf_table_of_math_spec_9() {
         (2.0, 2.0003846),
     ];
     for (s, h) in table {
-        let got = svf::filter(s, 10.0, 0.005);
+        let got = svf_filter(s, 10.0, 0.005);
         assert!(close(got, h, 5e-7), "h({s}) = {got}, expected {h}");
     }
-    assert!(close(svf::filter(0.0, 10.0, 0.1), 0.1, 1e-12));
-    assert!(close(svf::filter(0.1, 10.0, 0.1), 0.1664452, 5e-7));
-    assert!(close(svf::filter(1.0, 10.0, 0.1), 1.0153846, 5e-7));
-    assert!(close(svf::filter(0.1, 1.0, 0.1), 0.1947867, 5e-7));
-    assert!(close(svf::filter(1.0, 1.0, 0.1), 1.05, 1e-12));
+    assert!(close(svf_filter(0.0, 10.0, 0.1), 0.1, 1e-12));
+    assert!(close(svf_filter(0.1, 10.0, 0.1), 0.1664452, 5e-7));
+    assert!(close(svf_filter(1.0, 10.0, 0.1), 1.0153846, 5e-7));
+    assert!(close(svf_filter(0.1, 1.0, 0.1), 0.1947867, 5e-7));
+    assert!(close(svf_filter(1.0, 1.0, 0.1), 1.05, 1e-12));
     // h ≥ σ, h − σ ≤ σ0, monotone for σ0ν < 2
     let mut prev = 0.0;
     for i in 0..2000 {
         let s = i as f64 * 1e-3;
-        let h = svf::filter(s, 10.0, 0.005);
+        let h = svf_filter(s, 10.0, 0.005);
         assert!(h >= s && h - s <= 0.005 + 1e-15 && h >= prev);
         prev = h;
     }
@@ -65,7 +68,7 @@ fn dls_gain_variable_damping_and_sr_scalars() {
         (0.05, 0.0),
         (0.1, 0.0),
     ] {
-        let got = dls_variable::damping_squared(s, 0.1, 0.05);
+        let got = variable_damping_squared(s, 0.1, 0.05);
         assert!(close(got, l2, 1e-15), "λ²({s}) = {got}, expected {l2}");
     }
     for (w, k) in [
@@ -74,7 +77,7 @@ fn dls_gain_variable_damping_and_sr_scalars() {
         (0.005, 0.0025),
         (0.01, 0.0),
     ] {
-        let got = sr_inverse::damping(w, 0.01, 0.01);
+        let got = sr_damping(w, 0.01, 0.01);
         assert!(close(got, k, 1e-15), "k({w}) = {got}, expected {k}");
     }
 }
@@ -113,7 +116,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         };
         let (svd, j) = synthetic(s);
         // constant DLS by Cholesky ≤ ‖ẋ‖/(2λ)
-        dls::solve(
+        dls_solve(
             &j,
             &xd,
             &controllers::DlsParams::new(0.05, 20.0).unwrap(),
@@ -122,15 +125,15 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         worst[0] = worst[0].max(qd.norm());
         assert!(qd.norm() <= nx / (2.0 * 0.05) + 1e-9);
         // variable damping
-        let l2 = dls_variable::damping_squared(s, 0.1, 0.05);
-        dls_variable::solve(&svd, &xd, l2, &mut qd);
+        let l2 = variable_damping_squared(s, 0.1, 0.05);
+        dls_variable_solve(&svd, &xd, l2, &mut qd);
         worst[1] = worst[1].max(qd.norm());
         // SVF ≤ ‖ẋ‖/σ0
-        svf::solve(&svd, &xd, 10.0, 0.005, &mut qd);
+        svf_solve(&svd, &xd, 10.0, 0.005, &mut qd);
         worst[2] = worst[2].max(qd.norm());
         assert!(qd.norm() <= nx / 0.005 + 1e-9);
         // selective
-        dls_selective::solve(
+        dls_selective_solve(
             &svd,
             &xd,
             &controllers::DlsSelectiveParams::default(),
@@ -139,7 +142,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         worst[3] = worst[3].max(qd.norm());
         // SR inverse
         let w = svd.sigma.iter().product::<f64>();
-        sr_inverse::solve(
+        sr_inverse_solve(
             &j,
             &xd,
             w,
@@ -148,7 +151,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         );
         worst[4] = worst[4].max(qd.norm());
         // the undamped reference explodes
-        pinv::solve(&svd, &xd, 1e-12, &mut qd);
+        pinv_solve(&svd, &xd, 1e-12, &mut qd);
         worst[5] = worst[5].max(qd.norm());
     }
     println!(
@@ -183,17 +186,12 @@ fn svf_and_variable_damping_are_continuous_across_their_thresholds() {
     for k in 0..=100_000 {
         let s = 0.1 - k as f64 * ds; // 0.1 → 0: crosses ε = 0.05 and σ0 = 0.005
         let (svd, _) = synthetic(s);
-        svf::solve(&svd, &xd, 10.0, 0.005, &mut qd);
+        svf_solve(&svd, &xd, 10.0, 0.005, &mut qd);
         if let Some(p) = &prev_svf {
             max_jump_svf = max_jump_svf.max((&qd - p).norm());
         }
         prev_svf = Some(qd.clone());
-        dls_variable::solve(
-            &svd,
-            &xd,
-            dls_variable::damping_squared(s, 0.1, 0.05),
-            &mut qd,
-        );
+        dls_variable_solve(&svd, &xd, variable_damping_squared(s, 0.1, 0.05), &mut qd);
         if let Some(p) = &prev_dls {
             max_jump_dls = max_jump_dls.max((&qd - p).norm());
         }
