@@ -4,7 +4,6 @@
 //! `cargo run --release -p controllers --example stand_in_table [-- trace KIND SCENARIO]`
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 use common::plant::Plant;

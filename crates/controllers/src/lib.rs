@@ -88,17 +88,13 @@ pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};
 pub use osc_dls::{OscDls, OscDlsParams};
 pub use osc_svf::filtered_jacobian;
 pub use osc_svf::{OscSvf, OscSvfParams};
-pub use osc_type2::{desired_indicator, triangle_indicator};
 pub use osc_type2::{BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant};
-pub use osc_type2_need::{project_reach, shell_distance, ReachProjection};
 pub use path::{saturated_goal_law, LinePath};
 pub use pinv::solve as pinv_solve;
 pub use pinv::{Pinv, PinvParams};
 pub use potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
 pub use resolved_rate::{ResolvedRate, VelocityInput, VelocityMethod};
-pub use sc_adjoint::{
-    closed_form_split, smallest_sigma_rate, solve as sc_adjoint_solve, ScInput, ScOutput,
-};
+pub use sc_adjoint::{solve as sc_adjoint_solve, ScInput, ScOutput};
 pub use sc_adjoint::{ScAdjoint, ScAdjointParams, ScBranch, ScState};
 pub use solution::{CommandKind, Diagnostics, ModeTracker, Solution, Status, Transition};
 pub use spec::ControllerSpec;

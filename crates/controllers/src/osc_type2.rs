@@ -40,7 +40,6 @@ use crate::path::{saturated_goal_law, LinePath};
 use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
 use crate::solution::{CommandKind, Solution, Status};
 use crate::task::TaskSelection;
-use crate::trajectory::Trajectory;
 use crate::ControllerError;
 
 mod fold_back;
@@ -48,7 +47,6 @@ mod internal;
 mod params;
 
 use fold_back::radial_complement;
-pub use fold_back::{desired_indicator, triangle_indicator};
 pub use params::{BoundaryJacobian, OscType2Params, Type2Variant};
 
 /// Mode of the type-II state machine.

@@ -37,7 +37,7 @@ use crate::solution::Status;
 
 /// What the boundary projection of one tick did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ReachProjection {
+pub(crate) struct ReachProjection {
     /// Shift of the reference position (m, world).
     pub dp: Vector3<f64>,
     /// Change of the reference velocity (m/s, world).
@@ -52,7 +52,7 @@ pub struct ReachProjection {
 
 /// The elbow-triangle distance ‖W − S‖ at elbow indicator ι = |sin θ| (θ small, arm nearly
 /// straight): `√(l_u² + l_f² + 2 l_u l_f cos θ)`.
-pub fn shell_distance(l_u: f64, l_f: f64, indicator: f64) -> f64 {
+pub(crate) fn shell_distance(l_u: f64, l_f: f64, indicator: f64) -> f64 {
     let c = (1.0 - indicator.clamp(0.0, 1.0).powi(2)).sqrt();
     (l_u * l_u + l_f * l_f + 2.0 * l_u * l_f * c)
         .max(0.0)
@@ -61,7 +61,7 @@ pub fn shell_distance(l_u: f64, l_f: f64, indicator: f64) -> f64 {
 
 /// `(S, W_d, Ẇ_d, Ẅ_d, d_max, knee w) => ReachProjection`: soft radial saturation of the
 /// desired wrist distance, `d' = d_k + w tanh((d − d_k)/w)` above `d_k = d_max − w`.
-pub fn project_reach(
+pub(crate) fn project_reach(
     s: &Vector3<f64>,
     w_d: &Vector3<f64>,
     v_w: &Vector3<f64>,

@@ -316,7 +316,7 @@ impl VelocityMethod for ScAdjoint {
 }
 
 /// `dσ̃_min = ũ_nᵀ (W dJ) ṽ_n` for a world-Jacobian derivative `dj` (6×n).
-pub fn smallest_sigma_rate(
+pub(crate) fn smallest_sigma_rate(
     svd: &Svd,
     dj: &Matrix6xX<f64>,
     map: &crate::task::TaskMap,
@@ -346,7 +346,7 @@ pub fn smallest_sigma_rate(
 /// `(classification) => (φ, ψ)` with `det J = φ ψ` from the closed-form factors: φ = product of
 /// the factors flagged near zero, ψ = product of the others. `None` without closed form or
 /// without a flagged factor.
-pub fn closed_form_split(cls: &singularity::Classification) -> Option<(f64, f64)> {
+pub(crate) fn closed_form_split(cls: &singularity::Classification) -> Option<(f64, f64)> {
     if cls.det_factors.iter().any(|f| f.is_none()) {
         return None;
     }

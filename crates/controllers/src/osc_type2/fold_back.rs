@@ -198,42 +198,11 @@ pub(super) fn radial_complement(
 
 /// The elbow-triangle boundary indicator `|sin θ|` of a wrist point W at distance d from S
 /// (`d² = l_u² + l_f² + 2 l_u l_f cos θ`, θ = 0 straight). 0 when unreachable.
-pub fn triangle_indicator(d: f64, l_u: f64, l_f: f64) -> f64 {
+pub(crate) fn triangle_indicator(d: f64, l_u: f64, l_f: f64) -> f64 {
     let c = (d * d - l_u * l_u - l_f * l_f) / (2.0 * l_u * l_f);
     if !(-1.0..=1.0).contains(&c) {
         0.0
     } else {
         (1.0 - c * c).max(0.0).sqrt()
     }
-}
-
-/// Helper for tests and the runner: the desired trajectory's elbow indicator at time t for the
-/// arm in its current configuration (same model as the fold-back's t2 search).
-pub fn desired_indicator(
-    ctx: &StepContext<'_>,
-    params: &OscType2Params,
-    goal: &dyn Trajectory,
-    t: f64,
-) -> f64 {
-    let kin = ctx.kin;
-    let s = kin
-        .body_pos
-        .get(params.shoulder_joint)
-        .copied()
-        .unwrap_or_else(Vector3::zeros);
-    let e = kin
-        .body_pos
-        .get(params.elbow_joint)
-        .copied()
-        .unwrap_or_else(Vector3::zeros);
-    let w = kin
-        .body_pos
-        .get(params.wrist_joint)
-        .copied()
-        .unwrap_or_else(Vector3::zeros);
-    let tip = kin.world_from_tip;
-    let c_w = tip.rotation.to_rotation_matrix().transpose() * (w - tip.translation.vector);
-    let r = goal.sample(t);
-    let wd = r.position + r.rotation * c_w;
-    triangle_indicator((wd - s).norm(), (e - s).norm(), (w - e).norm())
 }
