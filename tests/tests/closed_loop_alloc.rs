@@ -93,7 +93,11 @@ fn run_one_allocates_nothing_per_step_after_warm_up() {
                     let (n, windows) =
                         allocations_after_warm_up(&s, &label, record.then_some(out.as_path()));
                     runs += 1;
-                    println!("{file} {engine:?} {label} recording {record}: {n} allocations after warm-up");
+                    // the counted window is 10 % .. 100 % of the steps
+                    let per_step = n as f64 / (0.9 * s.steps() as f64);
+                    println!(
+                        "{file} {engine:?} {label} recording {record}: {n} allocations after warm-up ({per_step:.2} per step)"
+                    );
                     let owned = engine == Engine::Ideal && !record;
                     if n != 0 && (owned || strict) {
                         failures.push(format!(
