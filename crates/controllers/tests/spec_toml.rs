@@ -156,15 +156,7 @@ fn bad_inputs_are_a_status_not_a_panic() {
         let q = DVector::from_element(6, f64::NAN);
         kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
         analyze(&model, &kin, &params, &mut data);
-        let ctx = StepContext {
-            model: &model,
-            kin: &kin,
-            analysis: &data,
-            analysis_params: &params,
-            goal: &goal,
-            t: 0.0,
-            dt: 1e-3,
-        };
+        let ctx = context(&model, &kin, &data, &params, &goal);
         let sol = ctrl.step(&ctx);
         assert_eq!(sol.status, Status::InvalidInput, "{kind} on NaN");
         assert!(sol.command.iter().all(|x| *x == 0.0));
@@ -173,15 +165,7 @@ fn bad_inputs_are_a_status_not_a_panic() {
         let q = qdeg(&[10.0, 50.0, 0.0, -60.0, 10.0, 0.0]);
         kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
         analyze(&model, &kin, &params, &mut other);
-        let ctx = StepContext {
-            model: &model,
-            kin: &kin,
-            analysis: &other,
-            analysis_params: &params,
-            goal: &goal,
-            t: 0.0,
-            dt: 1e-3,
-        };
+        let ctx = context(&model, &kin, &other, &params, &goal);
         assert_eq!(
             ctrl.step(&ctx).status,
             Status::InvalidInput,
@@ -190,20 +174,32 @@ fn bad_inputs_are_a_status_not_a_panic() {
         analyze(&model, &kin, &params, &mut data);
         let q2 = qdeg(&[11.0, 50.0, 0.0, -60.0, 10.0, 0.0]);
         kinematics::update_kinematics(&model, &mut kin, &q2, &DVector::zeros(6));
-        let ctx = StepContext {
-            model: &model,
-            kin: &kin,
-            analysis: &data,
-            analysis_params: &params,
-            goal: &goal,
-            t: 0.0,
-            dt: 1e-3,
-        };
+        let ctx = context(&model, &kin, &data, &params, &goal);
         assert_eq!(
             ctrl.step(&ctx).status,
             Status::InvalidInput,
             "{kind} with a stale analysis"
         );
+    }
+}
+
+/// A step context at t = 0 put together by hand: these checks feed the controller data no
+/// `ControlStack` would build (NaN, another task, a stale analysis).
+fn context<'a>(
+    model: &'a robot_model::RobotModel,
+    kin: &'a kinematics::KinematicsData,
+    analysis: &'a SingularityData,
+    analysis_params: &'a AnalysisParams,
+    goal: &'a Goal,
+) -> StepContext<'a> {
+    StepContext {
+        model,
+        kin,
+        analysis,
+        analysis_params,
+        goal,
+        t: 0.0,
+        dt: 1e-3,
     }
 }
 
