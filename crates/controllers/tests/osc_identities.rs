@@ -5,9 +5,10 @@
 
 mod common;
 
+use common::plant::Plant;
 use common::*;
-use controllers::osc::{solve, LambdaInverse, OscWorkspace};
 use controllers::*;
+use controllers::{osc_solve, LambdaInverse, OscWorkspace};
 use kinematics::{
     cholesky_factor, coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData,
     KinematicsData,
@@ -66,7 +67,7 @@ fn reference_values_and_dynamically_consistent_inverse_at_the_generic_pose() {
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
     let bias = &s.dy.coriolis + &s.dy.gravity;
-    solve(
+    osc_solve(
         &j,
         6,
         &s.dy.chol,
@@ -112,7 +113,7 @@ fn collapsed_projector_at_the_shoulder_singularity_moves_joints_1_and_3() {
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
     let bias = DVector::zeros(6);
-    solve(
+    osc_solve(
         &jc,
         5,
         &s.dy.chol,
@@ -143,7 +144,7 @@ fn collapsed_projector_at_the_shoulder_singularity_moves_joints_1_and_3() {
     // the OSC null torque through the core: τ_0 = e1 projected is pure null motion
     let mut tau0 = DVector::zeros(6);
     tau0[0] = 1.0;
-    let info = solve(
+    let info = osc_solve(
         &jc,
         5,
         &s.dy.chol,
@@ -173,11 +174,10 @@ fn collapsed_task_holds_the_singular_pose_without_sagging() {
         0.3f64.to_degrees(),
         0.1f64.to_degrees(),
     ]);
-    let mut ctrl = ControllerSpec::OscType2(Default::default())
+    let ctrl = ControllerSpec::OscType2(Default::default())
         .build(&model)
         .unwrap();
-    let mut lp = IdealLoop::new(&model, ctrl.task());
-    let start = lp.tip_pose(&model, &q0);
+    let start = world_from_tip_at(&model, &q0);
     let goal = GoalSpec::Hold(HoldSpec {
         position: None,
         orientation: None,
@@ -185,15 +185,7 @@ fn collapsed_task_holds_the_singular_pose_without_sagging() {
     })
     .build(&model, &start)
     .unwrap();
-    let log = lp.run(
-        &model,
-        ctrl.as_mut(),
-        &goal,
-        &q0,
-        &DVector::zeros(6),
-        1.0,
-        &IdealLoopConfig::default(),
-    );
+    let log = Plant::new(&model, ctrl, goal).run(&q0, &DVector::zeros(6), 1.0);
     assert!(log
         .ticks
         .iter()
@@ -210,12 +202,11 @@ fn osc_tracks_a_regular_line() {
     let model = ntu_ideal();
     let q0 = qdeg(&[10.0, 60.0, -20.0, -70.0, 20.0, 10.0]);
     for kind in ["osc", "osc_dls", "osc_svf", "osc_type2"] {
-        let mut ctrl = ControllerSpec::default_for(kind)
+        let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut lp = IdealLoop::new(&model, ctrl.task());
-        let start = lp.tip_pose(&model, &q0);
+        let start = world_from_tip_at(&model, &q0);
         let to = start.translation.vector + nalgebra::Vector3::new(0.05, -0.04, 0.03);
         let goal = Goal::Line(Line {
             from: start.translation.vector,
@@ -226,15 +217,7 @@ fn osc_tracks_a_regular_line() {
             },
             orientation: OrientationProfile::Fixed(start.rotation.to_rotation_matrix()),
         });
-        let log = lp.run(
-            &model,
-            ctrl.as_mut(),
-            &goal,
-            &q0,
-            &DVector::zeros(6),
-            1.2,
-            &IdealLoopConfig::default(),
-        );
+        let log = Plant::new(&model, ctrl, goal).run(&q0, &DVector::zeros(6), 1.2);
         println!("{kind}: rms {:.2e}", log.rms());
         assert!(
             log.rms() < 1e-4 && !log.nonfinite,
@@ -263,7 +246,7 @@ fn textbook_form_with_mu_and_p_equals_the_joint_space_form() {
     let bias = &dy.coriolis + &dy.gravity;
     let mut ws = OscWorkspace::new(6);
     let mut tau = DVector::zeros(6);
-    solve(
+    osc_solve(
         &j,
         6,
         &dy.chol,

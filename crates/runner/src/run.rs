@@ -195,7 +195,10 @@ fn build_env(s: &Scenario, p: &Prepared) -> Result<Box<dyn sim::Environment>, Ru
     let mut env: Box<dyn sim::Environment> = match s.sim.engine {
         Engine::Ideal => Box::new(sim::IdealEnv::new(
             &p.model,
-            &sim::IdealOptions { dt: s.sim.dt },
+            &sim::IdealOptions {
+                dt: s.sim.dt,
+                ..Default::default()
+            },
         )?),
         Engine::Rapier => {
             let mut opts = sim::RapierOptions {
@@ -412,7 +415,8 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
         if !s.obstacles.is_empty() {
             obs.contact_force.push(force_sum);
         }
-        if opts.out.is_some() {
+        // only build the sample the recorder keeps (`()` keeps none; MCAP decimates by rate)
+        if recorder.wants(t) {
             let view = StepView {
                 t,
                 q: &q,
