@@ -47,7 +47,7 @@ mod internal;
 mod params;
 
 use fold_back::radial_complement;
-pub use params::{BoundaryJacobian, OscType2Params, Type2Variant};
+pub use params::{default_arm_joints, BoundaryJacobian, OscType2Params, Type2Variant};
 
 /// Mode of the type-II state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -95,11 +95,10 @@ impl OscType2 {
     pub fn new(model: &RobotModel, params: OscType2Params) -> Result<Self, ControllerError> {
         params.validate()?;
         let n = model.dof();
-        for (field, j) in [
-            ("shoulder_joint", params.shoulder_joint),
-            ("elbow_joint", params.elbow_joint),
-            ("wrist_joint", params.wrist_joint),
-        ] {
+        let mut params = params;
+        let [s, e, w] = params.arm_joints(n);
+        (params.shoulder_joint, params.elbow_joint, params.wrist_joint) = (Some(s), Some(e), Some(w));
+        for (field, j) in [("shoulder_joint", s), ("elbow_joint", e), ("wrist_joint", w)] {
             if j >= n {
                 return Err(ControllerError::InvalidParameter {
                     field,
@@ -186,7 +185,7 @@ impl Controller for OscType2 {
                 escape: p.escape,
                 escape_rate: p.escape_rate,
                 escape_step: p.escape_step,
-                joints: [p.shoulder_joint, p.elbow_joint, p.wrist_joint],
+                joints: p.arm_joints(ctx.model.dof()),
             };
             need_step(&mut self.common, &mut self.need, &np, ctx, &prep);
             self.mode = match self.common.sol.status {

@@ -3,7 +3,8 @@
 //! the one ideal plant of the workspace (the controllers' tests and tables run on it).
 
 use kinematics::{
-    forward_dynamics, forward_kinematics, world_from_link, DynamicsData, KinematicsData,
+    cholesky_factor, cholesky_solve_in_place, forward_dynamics, forward_kinematics, mass_matrix,
+    world_from_link, DynamicsData, KinematicsData,
 };
 use nalgebra::{DVector, Isometry3};
 use robot_model::{LinkId, RobotModel};
@@ -41,11 +42,16 @@ enum Mode {
     Velocity,
 }
 
+/// Most RK4 sub-steps one step is split into (see `IdealEnv::substeps`).
+pub const MAX_SUBSTEPS: usize = 64;
+
 /// The model integrated exactly as the controllers see it.
 ///
 /// - Torque mode: `q̈ = M(q)⁻¹ (τ − b(q, q̇) − g(q) − D q̇)` (CRBA + RNEA + Cholesky from the
 ///   `kinematics` crate, `D` the URDF `<dynamics damping>`), classical RK4 with the torque held
-///   over the step. Local error O(dt⁵): at 1 ms it is the reference for the rapier engine.
+///   over the step. Local error O(dt⁵): at 1 ms it is the reference for the rapier engine. With
+///   damping, the step is split into as many RK4 sub-steps as keep the damping's stiffness
+///   inside RK4's stability interval (at most [`MAX_SUBSTEPS`]); without, it is one step.
 /// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
 ///   `q ← q + dt q̇` (exact for a held command).
 ///
@@ -74,6 +80,10 @@ pub struct IdealEnv {
     k_v: [DVector<f64>; 4],
     q_new: DVector<f64>,
     qd_new: DVector<f64>,
+    /// Scratch for the damping stiffness bound (a column of M⁻¹).
+    unit: DVector<f64>,
+    /// Whether any joint has viscous damping (then the step may be split, see `substeps`).
+    damped: bool,
     // joint stops
     stops: bool,
     lower: Vec<f64>,
@@ -98,6 +108,7 @@ impl IdealEnv {
             .filter_map(|l| model.link_id(&l.name))
             .collect();
         let z = || DVector::zeros(n);
+        let model_damped = model.joints().iter().any(|j| j.damping != 0.0);
         let mut env = IdealEnv {
             model: model.clone(),
             link_ids,
@@ -119,6 +130,8 @@ impl IdealEnv {
             k_v: [z(), z(), z(), z()],
             q_new: z(),
             qd_new: z(),
+            unit: z(),
+            damped: model_damped,
             stops: options.position_limits,
             lower: model.lower_limits().collect(),
             upper: model.upper_limits().collect(),
@@ -249,8 +262,54 @@ impl IdealEnv {
         self.qd_stage.axpy(h, &self.k_v[s], 1.0);
     }
 
-    fn rk4(&mut self) -> Result<(), SimError> {
-        let h = self.dt;
+    /// Number of RK4 sub-steps for this step: 1 without damping; with damping, enough that
+    /// `h · λ ≤ 2` where λ = Σᵢ Dᵢ (M⁻¹)ᵢᵢ ≥ the largest eigenvalue of M⁻¹D, inside RK4's real-axis
+    /// stability interval (about 2.79). A URDF with heavy damping on light links (xArm 7:
+    /// 10 N·m·s/rad) is otherwise a stiff system that explicit RK4 at 1 ms cannot integrate.
+    /// Capped at [`MAX_SUBSTEPS`]; beyond it the state may still diverge, which the step
+    /// reports as non-finite.
+    fn substeps(&mut self) -> Result<usize, SimError> {
+        if !self.damped {
+            return Ok(1);
+        }
+        mass_matrix(&self.model, &self.kin_now, &mut self.dyn_);
+        cholesky_factor(&mut self.dyn_).map_err(|e| SimError::SingularMassMatrix {
+            time: self.time,
+            pivot: e.pivot,
+        })?;
+        let mut lambda = 0.0;
+        for (i, j) in self.model.joints().iter().enumerate() {
+            if j.damping == 0.0 {
+                continue;
+            }
+            self.unit.fill(0.0);
+            self.unit[i] = 1.0;
+            cholesky_solve_in_place(&self.dyn_.chol, &mut self.unit);
+            lambda += j.damping * self.unit[i];
+        }
+        let n = (self.dt * lambda / 2.0).ceil();
+        Ok(if n.is_finite() && n >= 1.0 {
+            (n as usize).min(MAX_SUBSTEPS)
+        } else {
+            1
+        })
+    }
+
+    /// `(q, q̇, τ) => (q_new, q̇_new)` over one step of `dt`, in [`Self::substeps`] RK4 steps.
+    fn integrate_torque(&mut self) -> Result<(), SimError> {
+        let n = self.substeps()?;
+        let h = self.dt / n as f64;
+        for k in 0..n {
+            self.rk4(h)?;
+            if k + 1 < n {
+                std::mem::swap(&mut self.q, &mut self.q_new);
+                std::mem::swap(&mut self.qd, &mut self.qd_new);
+            }
+        }
+        Ok(())
+    }
+
+    fn rk4(&mut self, h: f64) -> Result<(), SimError> {
         self.q_stage.copy_from(&self.q);
         self.qd_stage.copy_from(&self.qd);
         self.derivative(0)?;
@@ -317,7 +376,7 @@ impl Environment for IdealEnv {
 
     fn step(&mut self) -> Result<StepReport, SimError> {
         match self.mode {
-            Mode::Torque => self.rk4()?,
+            Mode::Torque => self.integrate_torque()?,
             Mode::Velocity => {
                 for ((v, &c), (qn, &q)) in self
                     .qd_new

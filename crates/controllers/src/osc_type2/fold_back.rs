@@ -38,17 +38,17 @@ impl OscType2 {
         let kin = ctx.kin;
         let s = kin
             .body_pos
-            .get(p.shoulder_joint)
+            .get(p.arm_joints(ctx.model.dof())[0])
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let e = kin
             .body_pos
-            .get(p.elbow_joint)
+            .get(p.arm_joints(ctx.model.dof())[1])
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let w = kin
             .body_pos
-            .get(p.wrist_joint)
+            .get(p.arm_joints(ctx.model.dof())[2])
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let (l_u, l_f) = ((e - s).norm(), (w - e).norm());
@@ -134,12 +134,12 @@ pub(super) fn radial_complement(
     let length = ctx.analysis_params.length();
     let s = kin
         .body_pos
-        .get(p.shoulder_joint)
+        .get(p.arm_joints(ctx.model.dof())[0])
         .copied()
         .unwrap_or_else(Vector3::zeros);
     let w = kin
         .body_pos
-        .get(p.wrist_joint)
+        .get(p.arm_joints(ctx.model.dof())[2])
         .copied()
         .unwrap_or_else(Vector3::zeros);
     let tip = kin.world_from_tip.translation.vector;
