@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::ModelError;
-use crate::urdf::{finite3, pose_to_iso, Ctx};
+use crate::urdf::{bounded3, finite3, pose_to_iso, Ctx, MAX_MAGNITUDE};
 
 /// True when the mass and every inertia entry are exactly zero.
 pub(crate) fn inertial_all_zero(i: &urdf_rs::Inertial) -> bool {
@@ -31,16 +31,28 @@ pub(crate) fn validate_inertial(
     if !m.is_finite() {
         return Err(ctx.invalid(el(), format!("<inertial> mass is not finite ({m})")));
     }
+    if m > MAX_MAGNITUDE {
+        return Err(ctx.invalid(
+            el(),
+            format!("<inertial> mass {m} kg is above the limit of 1e6 kg"),
+        ));
+    }
     if m < 0.0 {
         return Err(ctx.invalid(el(), format!("<inertial> mass must be ≥ 0 (got {m})")));
     }
-    if !finite3(&inertial.origin.xyz.0) || !finite3(&inertial.origin.rpy.0) {
-        return Err(ctx.invalid(el(), "non-finite number in <inertial><origin>"));
+    if !bounded3(&inertial.origin.xyz.0) || !finite3(&inertial.origin.rpy.0) {
+        return Err(ctx.invalid(
+            el(),
+            "non-finite number in <inertial><origin>, or a coordinate beyond ±1e6 m",
+        ));
     }
     let t = &inertial.inertia;
     let vals = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
-    if vals.iter().any(|v| !v.is_finite()) {
-        return Err(ctx.invalid(el(), "non-finite number in <inertia>"));
+    if vals.iter().any(|v| !(v.abs() <= MAX_MAGNITUDE)) {
+        return Err(ctx.invalid(
+            el(),
+            "non-finite number in <inertia>, or an entry beyond ±1e6 kg·m²",
+        ));
     }
     if m == 0.0 {
         if vals.iter().all(|&v| v == 0.0) {

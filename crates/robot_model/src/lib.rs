@@ -26,6 +26,6 @@ pub use model::{
     Body, Joint, JointId, JointKind, JointLimits, Link, LinkId, LockedJoint, RobotModel, WeldedLink,
 };
 pub use package::{resolve_uri, PackagePath};
-pub use urdf::{ModelOptions, UrdfSource, MAX_URDF_BYTES};
+pub use urdf::{ModelOptions, UrdfSource, MAX_MAGNITUDE, MAX_URDF_BYTES};
 pub use urdf_rs;
 pub use xml_scan::{MAX_DEPTH, MAX_LINKS};

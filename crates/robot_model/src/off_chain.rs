@@ -11,7 +11,7 @@ use urdf_rs::JointType;
 
 use crate::error::{Element, ModelError};
 use crate::model::{JointId, LockedJoint, WeldedLink};
-use crate::urdf::{finite3, pose_to_iso, Ctx};
+use crate::urdf::{bounded3, finite3, pose_to_iso, Ctx, ORIGIN_MESSAGE};
 
 /// The chain links as `(name, body, body_from_link)`, root first.
 pub(crate) type ChainLink<'a> = (&'a str, Option<JointId>, Isometry3<f64>);
@@ -96,8 +96,8 @@ pub(crate) fn weld_off_chain(
         if !seen.insert(uj.child.link.as_str()) {
             return Err(ctx.invalid(ctx.link_el(&uj.child.link), "the joints form a cycle"));
         }
-        if !finite3(&uj.origin.xyz.0) || !finite3(&uj.origin.rpy.0) {
-            return Err(ctx.invalid(el(), "non-finite number in <origin>"));
+        if !bounded3(&uj.origin.xyz.0) || !finite3(&uj.origin.rpy.0) {
+            return Err(ctx.invalid(el(), ORIGIN_MESSAGE));
         }
         let value = values.get(uj.name.as_str()).copied().unwrap_or(0.0);
         let motion = match uj.joint_type {

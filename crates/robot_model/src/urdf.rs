@@ -17,6 +17,11 @@ use crate::xml_scan::{self, XmlScan};
 /// tens of kB; meshes live in their own files. A larger file is refused before it is read.
 pub const MAX_URDF_BYTES: u64 = 32 << 20;
 
+/// Largest magnitude accepted for a length (m, an `<origin>` coordinate), a mass (kg) or an
+/// inertia entry (kg·m²): far beyond any arm, and small enough that the sums and products over
+/// [`MAX_LINKS`](crate::MAX_LINKS) links (reach, merged inertias, kinematics) stay finite.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
 /// Options for [`RobotModel::from_urdf_str`] and friends.
 #[derive(Debug, Clone, Default)]
 pub struct ModelOptions {
@@ -187,6 +192,15 @@ pub(crate) fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// The message for an `<origin>` with a non-finite or out-of-range number.
+pub(crate) const ORIGIN_MESSAGE: &str =
+    "non-finite number in <origin>, or a coordinate beyond ±1e6 m";
+
+/// Finite and within ±[`MAX_MAGNITUDE`].
+pub(crate) fn bounded3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.abs() <= MAX_MAGNITUDE)
+}
+
 pub(crate) fn pose_to_iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
@@ -341,8 +355,8 @@ fn compile(
     for &j in &chain_joints {
         let uj = &robot.joints[j];
         let el = || ctx.joint_el(&uj.name);
-        if !finite3(&uj.origin.xyz.0) || !finite3(&uj.origin.rpy.0) {
-            return Err(ctx.invalid(el(), "non-finite number in <origin>"));
+        if !bounded3(&uj.origin.xyz.0) || !finite3(&uj.origin.rpy.0) {
+            return Err(ctx.invalid(el(), ORIGIN_MESSAGE));
         }
         if uj.mimic.is_some() {
             return Err(ctx.invalid(el(), "mimic joints are not supported on the chain"));
