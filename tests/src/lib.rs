@@ -281,3 +281,43 @@ impl SplitMix {
         (self.next_u64() % n as u64) as usize
     }
 }
+
+/// A tmpfs mounted by [`mount_tmpfs`]; unmounted on drop, so a failed assertion does not leave
+/// it behind.
+pub struct Tmpfs(PathBuf);
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// Mounts a tmpfs of `size` (e.g. `"256k"`) at `dir` (created; a stale mount there is
+/// unmounted first). Needs root: `None` after a loud `SKIPPED` line naming `test` when the
+/// mount fails, and a panic instead when `SINGULAR_REQUIRE_MOUNT=1` (`.ci/run`).
+pub fn mount_tmpfs(dir: &Path, size: &str, test: &str) -> Option<Tmpfs> {
+    use std::process::Stdio;
+    let _ = Command::new("umount")
+        .arg(dir)
+        .stderr(Stdio::null())
+        .status();
+    let _ = std::fs::create_dir_all(dir);
+    let ok = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+        .arg(dir)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if ok {
+        return Some(Tmpfs(dir.to_path_buf()));
+    }
+    let msg = format!(
+        "SKIPPED: {test}: cannot mount a tmpfs at {} (needs root)",
+        dir.display()
+    );
+    if std::env::var("SINGULAR_REQUIRE_MOUNT").as_deref() == Ok("1") {
+        panic!("{msg} and SINGULAR_REQUIRE_MOUNT=1");
+    }
+    eprintln!("\n=========\n{msg}\n=========\n");
+    None
+}

@@ -1,8 +1,10 @@
 //! Pins every controller kind's step at random states (q, q̇, goal), most of them exactly on a
 //! singular manifold (each 3-1-2 factor's zero set of both NTU arms, q = 0 of the ideal arm, the
-//! planar 3R at θ2 = 0 and π, the PUMA 560 wrist at q5 = 0): the command is finite and within
-//! the URDF limits, the analysis is finite (only κ may be infinite), nothing panics, and the
-//! step allocates nothing.
+//! planar 3R at θ2 = 0 and π, the PUMA 560 wrist at q5 = 0, the UR5 of example-robot-data at its
+//! wrist (q5 = 0, ±π) and elbow (q3 = 0, ±π), and the Panda's joints 1 and 3 aligned (q2 = 0)
+//! with the 6×6 Jacobian of its six distinct axes singular, found by bisection to rounding):
+//! the command is finite and within the URDF limits, the analysis is finite (only κ may be
+//! infinite), nothing panics, and the step allocates nothing.
 //!
 //! One test per controller kind; each prints one line with its count and outcome. CI runs
 //! 2,000 states per kind; the long campaign is
@@ -22,9 +24,11 @@ use std::time::Instant;
 
 use controllers::{CommandKind, ControlStack, ControllerSpec, Line, MinJerk, OrientationProfile};
 use kinematics::{update_kinematics, KinematicsData};
-use nalgebra::{DVector, Rotation3, Vector3};
+use nalgebra::{DVector, Matrix6, Rotation3, Vector3};
 use robot_model::{ModelOptions, RobotModel};
-use singular_tests::{fuzz_cases, fuzz_deadline, fuzz_seed, SplitMix};
+use singular_tests::{
+    example_robot_data_share, fuzz_cases, fuzz_deadline, fuzz_seed, python_with, SplitMix,
+};
 use singularity::{ArmStructure, SingularityData, Sinusoid};
 
 thread_local! {
@@ -52,10 +56,12 @@ fn allocs() -> u64 {
     ALLOCS.with(|c| c.get())
 }
 
-/// A singular set: the joints it pins and the exact values they take on it.
+/// A singular set: the joints it pins and the exact values they take on it, or (when `pool` is
+/// not empty) whole configurations on it, computed once, one of which is drawn.
 struct Manifold {
     name: &'static str,
     pins: Vec<(usize, Vec<f64>)>,
+    pool: Vec<DVector<f64>>,
 }
 
 struct Arm {
@@ -92,24 +98,30 @@ fn ntu(name: &'static str, rel: &str, with_zero: bool) -> Arm {
         Manifold {
             name: "s2=0",
             pins: vec![(1, zeros_of(&arm.shoulder))],
+            pool: Vec::new(),
         },
         Manifold {
             name: "c5=0",
             pins: vec![(4, zeros_of(&arm.wrist))],
+            pool: Vec::new(),
         },
         Manifold {
             name: "f1=0",
             pins: vec![(3, zeros_of(&arm.elbow_internal))],
+            pool: Vec::new(),
         },
         Manifold {
             name: "f2=0",
             pins: vec![(3, zeros_of(&arm.elbow_boundary))],
+            pool: Vec::new(),
         },
     ];
     if with_zero {
         manifolds.push(Manifold {
             name: "q=0",
             pins: (0..6).map(|j| (j, vec![0.0])).collect(),
+
+            pool: Vec::new(),
         });
     }
     for m in &manifolds {
@@ -127,8 +139,110 @@ fn ntu(name: &'static str, rel: &str, with_zero: bool) -> Arm {
     }
 }
 
-fn arms() -> Vec<Arm> {
+/// The UR5 and the Panda of example-robot-data (none, after a loud `SKIPPED` line, when pip
+/// cannot install it; a panic instead under `SINGULAR_REQUIRE_PY=1`).
+fn published_arms() -> Vec<Arm> {
+    let what = "fuzz_states (UR5, Panda)";
+    let Some(share) = python_with(&[], what).and_then(|py| example_robot_data_share(&py, what))
+    else {
+        return Vec::new();
+    };
+    let load = |rel: &str, tip: &str| {
+        let path = share.join("example-robot-data/robots").join(rel);
+        let options = ModelOptions {
+            tip: Some(tip.to_string()),
+            ..Default::default()
+        };
+        RobotModel::from_file(&path, &options).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let panda = load("panda_description/urdf/panda.urdf", "panda_link8");
+    let pool = panda_singular_pool(&panda, 64);
     vec![
+        Arm {
+            name: "ur5",
+            model: load("ur_description/urdf/ur5_robot.urdf", "tool0"),
+            task_toml: "",
+            manifolds: vec![
+                // wrist_2 = 0, ±π: wrist_1 and wrist_3 parallel
+                Manifold {
+                    name: "q5=0,π",
+                    pins: vec![(4, vec![0.0, PI, -PI])],
+                    pool: Vec::new(),
+                },
+                // elbow = 0, ±π: the arm stretched or folded
+                Manifold {
+                    name: "q3=0,π",
+                    pins: vec![(2, vec![0.0, PI, -PI])],
+                    pool: Vec::new(),
+                },
+            ],
+        },
+        Arm {
+            name: "panda",
+            model: panda,
+            task_toml: "",
+            manifolds: vec![Manifold {
+                name: "q2=0 det=0",
+                pins: Vec::new(),
+                pool,
+            }],
+        },
+    ]
+}
+
+/// det of the Panda's 6×6 Jacobian of its six distinct axes at `q` with q2 = 0 (joints 1 and 3
+/// aligned, so their columns are equal and J has rank 6 exactly when this is non-zero).
+fn panda_det(model: &RobotModel, kin: &mut KinematicsData, q: &DVector<f64>) -> f64 {
+    update_kinematics(model, kin, q, &DVector::zeros(q.len()));
+    let cols = [0, 1, 3, 4, 5, 6];
+    Matrix6::from_fn(|r, c| kin.jacobian[(r, cols[c])]).determinant()
+}
+
+/// `count` Panda configurations with q2 = 0 on which the Jacobian loses rank: q4 is bisected
+/// to rounding between grid points where the determinant of the six distinct axes changes
+/// sign, the other joints drawn at random within their limits.
+fn panda_singular_pool(model: &RobotModel, count: usize) -> Vec<DVector<f64>> {
+    let mut rng = SplitMix(0x9a4d_a000);
+    let mut kin = KinematicsData::new(model);
+    let (lo, hi): (Vec<f64>, Vec<f64>) = model
+        .joints()
+        .iter()
+        .map(|j| (j.limits.lower, j.limits.upper))
+        .unzip();
+    let grid = 24;
+    let at = |k: usize| lo[3] + (hi[3] - lo[3]) * k as f64 / grid as f64;
+    let mut pool = Vec::with_capacity(count);
+    while pool.len() < count {
+        let mut q = DVector::from_fn(model.dof(), |j, _| rng.range(lo[j], hi[j]));
+        q[1] = 0.0;
+        let mut sign_at = |q4: f64| {
+            q[3] = q4;
+            panda_det(model, &mut kin, &q).signum()
+        };
+        let Some(k) = (0..grid).find(|&k| sign_at(at(k)) != sign_at(at(k + 1))) else {
+            continue;
+        };
+        let (mut a, mut b) = (at(k), at(k + 1));
+        let sa = sign_at(a);
+        loop {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if sign_at(m) == sa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        q[3] = a;
+        pool.push(q);
+    }
+    pool
+}
+
+fn arms() -> Vec<Arm> {
+    let mut arms = vec![
         ntu("ntu_arm", "ntu_arm/ntu_arm.urdf", false),
         ntu("ntu_arm_ideal", "ntu_arm/ntu_arm_ideal.urdf", true),
         Arm {
@@ -139,10 +253,12 @@ fn arms() -> Vec<Arm> {
                 Manifold {
                     name: "θ2=0",
                     pins: vec![(1, vec![0.0])],
+                    pool: Vec::new(),
                 },
                 Manifold {
                     name: "θ2=π",
                     pins: vec![(1, vec![PI, -PI])],
+                    pool: Vec::new(),
                 },
             ],
         },
@@ -153,9 +269,12 @@ fn arms() -> Vec<Arm> {
             manifolds: vec![Manifold {
                 name: "q5=0",
                 pins: vec![(4, vec![0.0])],
+                pool: Vec::new(),
             }],
         },
-    ]
+    ];
+    arms.extend(published_arms());
+    arms
 }
 
 /// Fills `q`, `qd` and returns the goal and the manifold drawn (`None`: a generic state).
@@ -189,6 +308,10 @@ fn draw(
         return None;
     }
     let k = rng.below(arm.manifolds.len());
+    let pool = &arm.manifolds[k].pool;
+    if !pool.is_empty() {
+        q.copy_from(&pool[rng.below(pool.len())]);
+    }
     for (j, values) in &arm.manifolds[k].pins {
         q[*j] = values[rng.below(values.len())];
     }
@@ -448,5 +571,42 @@ fn manifold_zeros_are_exact() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn published_manifolds_are_singular() {
+    // every state drawn on a UR5 or Panda set has a rank-deficient Jacobian (to rounding), and
+    // the generic ones do not
+    let mut rng = SplitMix(fuzz_seed());
+    for arm in arms().iter().filter(|a| ["ur5", "panda"].contains(&a.name)) {
+        let n = arm.model.dof();
+        let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
+        let mut kin = KinematicsData::new(&arm.model);
+        let (mut on, mut off) = (0, 0);
+        for _ in 0..400 {
+            let drawn = draw(&mut rng, arm, &mut q, &mut qd);
+            update_kinematics(&arm.model, &mut kin, &q, &DVector::zeros(n));
+            let sv = kin.jacobian.clone().singular_values();
+            let ratio = sv.min() / sv.max();
+            match drawn {
+                Some(k) => {
+                    on += 1;
+                    assert!(
+                        ratio < 1e-12,
+                        "{} {}: σ_min/σ_max = {ratio:e} at q = {:?}",
+                        arm.name,
+                        arm.manifolds[k].name,
+                        q.as_slice()
+                    );
+                }
+                None => off += usize::from(ratio > 1e-6),
+            }
+        }
+        assert!(
+            on >= 250 && off >= 40,
+            "{}: {on} singular, {off} generic",
+            arm.name
+        );
     }
 }

@@ -1,22 +1,29 @@
-//! Long-run stability in contact: the NTU arm (offset variant) on rapier at 1 kHz, gravity on,
-//! presses its hand into a table under `osc_type2` and holds it there. The scenario is the start
-//! of `scenarios/contact_wipe_table.toml` (press the tool point 3 mm below the table top in
-//! 0.3 s, then hold). At that orientation the lower edge of the hand's plate (link6) sits
-//! ~14 mm below the tool point, so the plate edge touches first: the tool holds ~20 mm above
-//! its goal and the controller presses with a steady ~5 N (two contact points).
+//! Long-run stability in contact, on every engine feature: an arm on rapier at 1 kHz, gravity
+//! on, presses its hand into a table under `osc_type2` and holds it there. Three arms:
+//! - the NTU arm (offset variant, primitive collision shapes): the start of
+//!   `scenarios/contact_wipe_table.toml` (press the tool point 3 mm below the table top in
+//!   0.3 s, then hold). At that orientation the lower edge of the hand's plate (link6) sits
+//!   ~14 mm below the tool point, so the plate edge touches first: the tool holds ~20 mm above
+//!   its goal and the controller presses with a steady ~5 N (two contact points);
+//! - the UR5 of example-robot-data with its collision meshes, once as convex hulls and once as
+//!   triangle meshes: the start of `scenarios/published/ur5_press_table.toml` (the tool flange,
+//!   the wrist_3 mesh, pressed 3 mm into the table and held);
+//! - the Panda of example-robot-data (7 DoF, redundant; its hand welded off the chain with
+//!   the fingers locked, all collision meshes): the hand's lowest point pressed 3 mm into a
+//!   table and held.
 //!
 //! Checked every step after a 1 s settle: no NaN in q, q̇ or τ; |q̇| within the URDF velocity
 //! limits; kinetic energy ½ q̇ᵀ M(q) q̇ < 1 mJ (no energy blow-up); the hand touches the table
-//! in every step with a summed normal force in [0.5, 20] N and no other link touches anything;
-//! the tool does not creep (< 1 mm from where it settled).
+//! in every step with a summed normal force in [0.5, 20] N (NTU) or (0, 200] N (published
+//! arms) and no other link touches anything; the tool does not creep (< 1 mm from where it
+//! settled). The published arms print a loud `SKIPPED` line when pip cannot install
+//! example-robot-data (a failure under `SINGULAR_REQUIRE_PY=1`).
 //!
-//! CI runs 60 s simulated (3–5 s wall in the debug test profile, measured on a shared
-//! 2-core machine). The full 10 minutes at 1 kHz (measured: 44 s wall in the debug test profile;
-//! KE max 9.5e-11 J, drift 0.7 µm, hand force 5.03 N throughout, contact in 599 000 of 599 000
-//! steps):
+//! CI runs 60 s simulated of the NTU arm and 5 s of each published arm. The full 10 minutes
+//! of each at 1 kHz (figures in the README's robustness section):
 //!
 //! ```sh
-//! SINGULAR_LONG_RUN=1 cargo test -p singular-tests --test long_run -- --nocapture
+//! SINGULAR_LONG_RUN=1 cargo test --release -p singular-tests --test long_run -- --nocapture --test-threads 1
 //! ```
 //!
 //! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is the library's
@@ -28,9 +35,9 @@ use std::time::Instant;
 use controllers::Trajectory;
 use kinematics::{mass_matrix, DynamicsData};
 use nalgebra::DVector;
-use runner::{build_stack, prepare, Scenario, ShapeSpec};
+use runner::{build_stack, prepare, MeshCollisionSpec, Scenario, ShapeSpec};
 use sim::{ContactBody, Environment, RapierEnv, RapierOptions};
-use singular_tests::workspace_root;
+use singular_tests::{example_robot_data_share, python_with, workspace_root};
 
 const SCENARIO: &str = r#"
 version = 1
@@ -58,8 +65,8 @@ friction = 0.5
 kind = "osc_type2"
 "#;
 
-/// Simulated seconds: 60 in CI, 600 with SINGULAR_LONG_RUN=1, or SINGULAR_LONG_RUN_S.
-fn duration() -> f64 {
+/// Simulated seconds: `ci` in CI, 600 with SINGULAR_LONG_RUN=1, or SINGULAR_LONG_RUN_S.
+fn duration(ci: f64) -> f64 {
     if let Some(s) = std::env::var("SINGULAR_LONG_RUN_S")
         .ok()
         .and_then(|s| s.parse::<f64>().ok())
@@ -69,29 +76,153 @@ fn duration() -> f64 {
     if std::env::var("SINGULAR_LONG_RUN").is_ok_and(|v| v == "1") {
         600.0
     } else {
-        60.0
+        ci
     }
+}
+
+/// The links whose contacts with the table count as the hand's, and the band of its summed
+/// normal force (N).
+struct Hand {
+    links: &'static [&'static str],
+    force_band: (f64, f64),
 }
 
 #[test]
 fn press_on_table_stays_stable_at_1khz() {
-    let duration = duration();
     let path = workspace_root().join("scenarios/long_run_press.toml"); // anchors the relative urdf
     let s = Scenario::from_str(SCENARIO, &path).expect("scenario");
+    let hand = Hand {
+        links: &["link6"],
+        force_band: (0.5, 20.0),
+    };
+    soak("ntu_arm", &s, &hand, duration(60.0));
+}
+
+fn published_share(what: &str) -> Option<std::path::PathBuf> {
+    let py = python_with(&[], what)?;
+    example_robot_data_share(&py, what)
+}
+
+/// The UR5 pressing the table with its tool flange, collision meshes as `mesh_collision`.
+fn ur5_press(mesh_collision: &str) {
+    let what = "long_run (UR5)";
+    let Some(share) = published_share(what) else {
+        return;
+    };
+    let text =
+        std::fs::read_to_string(workspace_root().join("scenarios/published/ur5_press_table.toml"))
+            .expect("ur5_press_table.toml");
+    // the press and the hold only: the first two waypoints
+    let edited = text
+        .replace(
+            "points = [[0.55, 0.10915, 0.2], [0.55, 0.10915, 0.197], [0.9, 0.10915, 0.197], [0.55, 0.10915, 0.197]]",
+            "points = [[0.55, 0.10915, 0.2], [0.55, 0.10915, 0.197]]",
+        )
+        .replace("durations = [0.3, 1.2, 1.2]", "durations = [0.3]")
+        .replace(
+            "tip = \"tool0\"",
+            &format!("tip = \"tool0\"\nmesh_collision = \"{mesh_collision}\"\npackage_path = [{:?}]", share.display().to_string()),
+        );
+    assert!(
+        edited.contains("durations = [0.3]\n") && edited.contains("mesh_collision"),
+        "the press-and-hold edit of ur5_press_table.toml did not apply"
+    );
+    let s = Scenario::from_str(
+        &edited,
+        &workspace_root().join("scenarios/published/ur5_press_table.toml"),
+    )
+    .expect("scenario");
+    let hand = Hand {
+        links: &["wrist_3_link", "ee_link", "tool0"],
+        force_band: (1e-9, 200.0),
+    };
+    soak(&format!("ur5 ({mesh_collision})"), &s, &hand, duration(5.0));
+}
+
+#[test]
+fn ur5_press_with_convex_hull_meshes_stays_stable() {
+    ur5_press("convex_hull");
+}
+
+#[test]
+fn ur5_press_with_triangle_meshes_stays_stable() {
+    ur5_press("trimesh");
+}
+
+#[test]
+fn panda_press_with_its_welded_hand_stays_stable() {
+    let what = "long_run (Panda)";
+    let Some(share) = published_share(what) else {
+        return;
+    };
+    let urdf = share.join("example-robot-data/robots/panda_description/urdf/panda.urdf");
+    // hand pointing down; first the arm alone, to find the tip pose and the hand's lowest point
+    let head = format!(
+        "version = 1\nname = \"long_run_panda\"\n[robot]\nurdf = {:?}\ntip = \"panda_link8\"\npackage_path = [{:?}]\nlock = {{ panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 }}\n[sim]\nengine = \"rapier\"\ndt = 0.001\nduration = 600.0\ninitial_q = [0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.785]\n",
+        urdf.display().to_string(),
+        share.display().to_string()
+    );
+    let probe = Scenario::from_str(
+        &format!("{head}[goal]\nkind = \"hold\"\n[controllers.osc_type2]\nkind = \"osc_type2\"\n"),
+        &workspace_root().join("scenarios/long_run_panda.toml"),
+    )
+    .expect("probe scenario");
+    let p = prepare(&probe).expect("prepare");
+    let mut env = RapierEnv::new(&p.urdf.robot, &p.model, &RapierOptions::default()).expect("env");
+    env.set_state(&p.q0, &DVector::zeros(p.model.dof()))
+        .expect("state");
+    // one unpowered millisecond, so the colliders sit at their bodies' poses (~5 µm of fall)
+    env.apply_torques(&vec![0.0; p.model.dof()])
+        .expect("torques");
+    env.step().expect("step");
+    let world = env.world();
+    let lowest = env
+        .arm()
+        .colliders()
+        .iter()
+        .map(|(h, _)| world.colliders[*h].compute_aabb().mins.z)
+        .fold(f64::INFINITY, f64::min);
+    let mut kin = kinematics::KinematicsData::new(&p.model);
+    kinematics::update_kinematics(&p.model, &mut kin, &p.q0, &DVector::zeros(p.model.dof()));
+    let tip = kin.world_from_tip.translation.vector;
+    // the table top just under the lowest point; the tip pressed 3 mm down and held
+    let text = format!(
+        "{head}start_on_goal = true\n[goal]\nkind = \"waypoints\"\nfrom_start = false\npoints = [[{x}, {y}, {z0}], [{x}, {y}, {z1}]]\ndurations = [0.3]\n[[obstacles]]\nname = \"table\"\nshape = {{ kind = \"box\", half_extents = [0.2, 0.2, 0.02] }}\nposition = [{x}, {y}, {top}]\nfriction = 0.5\n[controllers.osc_type2]\nkind = \"osc_type2\"\n",
+        x = tip.x,
+        y = tip.y,
+        z0 = tip.z,
+        z1 = tip.z - 0.003,
+        top = lowest - 0.0005 - 0.02,
+    );
+    let s = Scenario::from_str(
+        &text,
+        &workspace_root().join("scenarios/long_run_panda.toml"),
+    )
+    .expect("scenario");
+    let hand = Hand {
+        links: &["panda_link7", "panda_link8"],
+        force_band: (1e-9, 200.0),
+    };
+    soak("panda", &s, &hand, duration(5.0));
+}
+
+/// Runs `s`'s first obstacle as the table and its `osc_type2` for `duration` simulated seconds,
+/// asserting the module doc's bounds every step after the settle.
+fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
     let p = prepare(&s).expect("prepare");
     let model = &p.model;
     let n = model.dof();
     let spec = &s.controllers["osc_type2"];
     let dt = s.sim.dt;
-    let mut env = RapierEnv::new(
-        &p.urdf.robot,
-        model,
-        &RapierOptions {
-            dt,
-            ..Default::default()
-        },
-    )
-    .expect("env");
+    let mut options = RapierOptions {
+        dt,
+        ..Default::default()
+    };
+    options.arm.mesh_collision = match s.robot.mesh_collision {
+        MeshCollisionSpec::ConvexHull => sim::MeshCollision::ConvexHull,
+        MeshCollisionSpec::Trimesh => sim::MeshCollision::TriMesh,
+    };
+    let mut env = RapierEnv::new(&p.urdf.robot, model, &options).expect("env");
     let o = &s.obstacles[0];
     let ShapeSpec::Box { half_extents: h } = o.shape.clone() else {
         panic!("box")
@@ -111,7 +242,16 @@ fn press_on_table_stays_stable_at_1khz() {
     let mut dy = DynamicsData::new(model);
     env.read_state(&mut q, &mut qd);
     let mut stack = build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
-    let hand = model.link_id("link6").expect("link6");
+    let hand: Vec<_> = hand_spec
+        .links
+        .iter()
+        .filter_map(|l| model.link_id(l))
+        .collect();
+    assert!(
+        !hand.is_empty(),
+        "{name}: no hand link of {:?}",
+        hand_spec.links
+    );
     let v_limits: Vec<f64> = model.joints().iter().map(|j| j.limits.velocity).collect();
 
     // after touch-down (the press takes 0.3 s; allow 0.7 s to settle)
@@ -119,7 +259,7 @@ fn press_on_table_stays_stable_at_1khz() {
     // bounds: a resting arm has (numerically) no kinetic energy; 1 mJ is the energy of the
     // ~4 kg arm moving at ~2 cm/s, far above the observed µJ level and far below a blow-up
     const KE_MAX: f64 = 1e-3;
-    const FORCE_BAND: (f64, f64) = (0.5, 20.0);
+    let force_band = hand_spec.force_band;
     // the tool must not creep: drift from where it settled
     const DRIFT_MAX: f64 = 1e-3;
 
@@ -177,7 +317,7 @@ fn press_on_table_stays_stable_at_1khz() {
             let mut other = false;
             for c in env.contacts() {
                 match (c.link(), c.other) {
-                    (Some(l), ContactBody::Obstacle(id)) if l == hand && id == table => {
+                    (Some(l), ContactBody::Obstacle(id)) if hand.contains(&l) && id == table => {
                         f_hand += c.force
                     }
                     (Some(_), _) => other = true,
@@ -196,9 +336,9 @@ fn press_on_table_stays_stable_at_1khz() {
                 other_contact_steps += 1;
             }
         }
-        if (k + 1) % 10_000 == 0 {
+        if (k + 1) % 60_000 == 0 {
             eprintln!(
-                "t = {:6.1} s  KE max {:.2e} J  |qd|/limit max {:.2e}  tool error max {:.3} mm, drift {:.4} mm  hand force {:.2}..{:.2} N  lost {}  wall {:.1} s",
+                "{name}: t = {:6.1} s  KE max {:.2e} J  |qd|/limit max {:.2e}  tool error max {:.3} mm, drift {:.4} mm  hand force {:.2}..{:.2} N  lost {}  wall {:.1} s",
                 t + dt,
                 max_ke_after,
                 max_qd_ratio,
@@ -214,22 +354,25 @@ fn press_on_table_stays_stable_at_1khz() {
     let wall = started.elapsed().as_secs_f64();
     let counted = steps.saturating_sub((settle / dt) as usize);
     eprintln!(
-        "{duration} s simulated at 1 kHz in {wall:.1} s wall: KE max {max_ke_after:.3e} J, |q̇|/limit max {max_qd_ratio:.3}, \
+        "{name}: {duration} s simulated at 1 kHz in {wall:.1} s wall: KE max {max_ke_after:.3e} J, |q̇|/limit max {max_qd_ratio:.3}, \
          tool error max {:.3} mm and drift {:.4} mm after settling, hand force {f_min:.2}..{f_max:.2} N (mean {:.2} N), contact lost in {lost_contact_steps} of {counted} steps, \
          other links touching in {other_contact_steps} steps, statuses {statuses:?}",
         max_err_after * 1e3,
         max_drift * 1e3,
         f_sum / f_n.max(1) as f64,
     );
-    assert_eq!(lost_contact_steps, 0, "the hand left the table");
+    assert_eq!(lost_contact_steps, 0, "{name}: the hand left the table");
     assert!(
-        f_min >= FORCE_BAND.0 && f_max <= FORCE_BAND.1,
-        "hand force {f_min:.2}..{f_max:.2} N outside {FORCE_BAND:?}"
+        f_min >= force_band.0 && f_max <= force_band.1,
+        "{name}: hand force {f_min:.2}..{f_max:.2} N outside {force_band:?}"
     );
-    assert_eq!(other_contact_steps, 0, "another link touched something");
+    assert_eq!(
+        other_contact_steps, 0,
+        "{name}: another link touched something"
+    );
     assert!(
         max_drift < DRIFT_MAX,
-        "tool drifted {:.3} mm from where it settled",
+        "{name}: tool drifted {:.3} mm from where it settled",
         max_drift * 1e3
     );
 }

@@ -34,7 +34,7 @@ pub(crate) fn validate_inertial(
     if m > MAX_MAGNITUDE {
         return Err(ctx.invalid(
             el(),
-            format!("<inertial> mass {m} kg is above the limit of 1e6 kg"),
+            format!("<inertial> mass {m:e} kg is above the limit of 1e6 kg"),
         ));
     }
     if m < 0.0 {

@@ -11,7 +11,7 @@ use urdf_rs::JointType;
 
 use crate::error::{Element, ModelError};
 use crate::model::{JointId, LockedJoint, WeldedLink};
-use crate::urdf::{bounded3, finite3, pose_to_iso, Ctx, ORIGIN_MESSAGE};
+use crate::urdf::{bounded3, finite3, pose_to_iso, Ctx, MAX_MAGNITUDE, ORIGIN_MESSAGE};
 
 /// The chain links as `(name, body, body_from_link)`, root first.
 pub(crate) type ChainLink<'a> = (&'a str, Option<JointId>, Isometry3<f64>);
@@ -67,6 +67,9 @@ pub(crate) fn weld_off_chain(
         }
         if !v.is_finite() {
             return Err(ctx.invalid(el, format!("lock: value is not finite ({v})")));
+        }
+        if v.abs() > MAX_MAGNITUDE {
+            return Err(ctx.invalid(el, format!("lock: value {v:e} is beyond ±1e6")));
         }
         let l = &uj.limit;
         let limited = uj.joint_type != JointType::Continuous && (l.lower != 0.0 || l.upper != 0.0);

@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 mod compare;
+mod disk;
 mod expect;
 mod map;
 mod observe;
@@ -20,6 +21,10 @@ pub mod suite;
 mod trace;
 
 pub use compare::{compare, CompareOutput};
+pub use disk::{
+    available_bytes, bytes_per_sample, check_recording_fits, estimate_recording, RecordingEstimate,
+    SAMPLE_BASE_BYTES, SAMPLE_BYTES_PER_JOINT, SAMPLE_BYTES_PER_LINK,
+};
 pub use expect::check_expectations;
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
 pub use observe::{collect_arm_contacts, RecordingSampler, StepView};

@@ -37,6 +37,10 @@ pub struct RunArgs {
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Start even when the recording is estimated larger than the free space of its
+    /// filesystem (the run then stops with an I/O error if the disk fills).
+    #[arg(long)]
+    pub ignore_free_space: bool,
 }
 
 /// Arguments of `singular compare`.
@@ -189,6 +193,10 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
             (None, None) => PathBuf::from("out").join(format!("{}_{label}.mcap", scenario.name)),
         })
     };
+    if let (Some(out), false) = (&out, args.ignore_free_space) {
+        let p = runner::prepare(&scenario)?;
+        runner::check_recording_fits(&scenario, &p.model, out, 1)?;
+    }
     let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
         ProgressBar::new(1000)
             .with_style(bar_style())
@@ -231,6 +239,10 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
         }
     }
     scenario.check_compare(labels.len())?;
+    if let Some(dir) = &args.record {
+        let p = runner::prepare(&scenario)?;
+        runner::check_recording_fits(&scenario, &p.model, &dir.join("x.mcap"), labels.len())?;
+    }
     let multi = MultiProgress::new();
     let show = std::io::stderr().is_terminal() && !args.json;
     let bars: Vec<(String, ProgressBar)> = labels

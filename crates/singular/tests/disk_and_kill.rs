@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use singular_tests::{python_with, target_dir, workspace_root};
+use singular_tests::{mount_tmpfs, python_with, target_dir, workspace_root};
 
 fn singular() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_singular"));
@@ -27,36 +27,6 @@ fn fresh_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("scratch dir");
     d
-}
-
-/// Unmounts on drop, so a failed assertion does not leave the tmpfs behind.
-struct Mounted(PathBuf);
-impl Drop for Mounted {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
-    }
-}
-
-fn mount_tmpfs(dir: &Path, size: &str) -> Option<Mounted> {
-    let ok = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
-        .arg(dir)
-        .stderr(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if ok {
-        return Some(Mounted(dir.to_path_buf()));
-    }
-    let msg = format!(
-        "SKIPPED: full_disk_through_the_cli: cannot mount a tmpfs at {} (needs root)",
-        dir.display()
-    );
-    if std::env::var("SINGULAR_REQUIRE_MOUNT").as_deref() == Ok("1") {
-        panic!("{msg} and SINGULAR_REQUIRE_MOUNT=1");
-    }
-    eprintln!("\n=========\n{msg}\n=========\n");
-    None
 }
 
 /// Every message a sequential reader recovers from a damaged file: (topic, log time ns), and
@@ -130,7 +100,7 @@ fn full_disk_through_the_cli() {
     let dir = fresh_dir("full-disk");
     let mnt = dir.join("mnt");
     std::fs::create_dir_all(&mnt).unwrap();
-    let Some(_mounted) = mount_tmpfs(&mnt, "256k") else {
+    let Some(_mounted) = mount_tmpfs(&mnt, "256k", "full_disk_through_the_cli") else {
         return;
     };
     // the ideal engine recording every step fills 256 KiB within a few simulated seconds
@@ -150,6 +120,8 @@ fn full_disk_through_the_cli() {
         .arg(&scenario)
         .arg("--out")
         .arg(&out)
+        // past the up-front free-space check, to fill the disk for real
+        .arg("--ignore-free-space")
         .output()
         .expect("spawn");
     let err = String::from_utf8_lossy(&o.stderr).to_string();
