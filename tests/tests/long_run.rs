@@ -149,6 +149,10 @@ fn ur5_press_with_triangle_meshes_stays_stable() {
     ur5_press("trimesh");
 }
 
+/// The Panda's hand: the welded hand and fingers report their contacts on the chain body they
+/// are welded to.
+const PANDA_HAND: &[&str] = &["panda_link7", "panda_link8"];
+
 #[test]
 fn panda_press_with_its_welded_hand_stays_stable() {
     let what = "long_run (Panda)";
@@ -176,10 +180,15 @@ fn panda_press_with_its_welded_hand_stays_stable() {
         .expect("torques");
     env.step().expect("step");
     let world = env.world();
+    let hand_links: Vec<_> = PANDA_HAND
+        .iter()
+        .filter_map(|l| p.model.link_id(l))
+        .collect();
     let lowest = env
         .arm()
         .colliders()
         .iter()
+        .filter(|(_, link)| hand_links.contains(link))
         .map(|(h, _)| world.colliders[*h].compute_aabb().mins.z)
         .fold(f64::INFINITY, f64::min);
     let mut kin = kinematics::KinematicsData::new(&p.model);
@@ -200,7 +209,7 @@ fn panda_press_with_its_welded_hand_stays_stable() {
     )
     .expect("scenario");
     let hand = Hand {
-        links: &["panda_link7", "panda_link8"],
+        links: PANDA_HAND,
         force_band: (1e-9, 200.0),
     };
     soak("panda", &s, &hand, duration(5.0));

@@ -67,6 +67,14 @@ pub fn resolve_uri(
     referring_file: Option<&Path>,
     path: &PackagePath,
 ) -> Result<PathBuf, String> {
+    // a newline in an attribute value is legal XML but never a file name, and would break the
+    // one-line message
+    if uri.chars().any(char::is_control) {
+        return Err(format!(
+            "\"{}\" contains a control character",
+            uri.escape_debug()
+        ));
+    }
     let base = referring_file
         .and_then(|f| f.parent())
         .map(|d| {
@@ -140,7 +148,7 @@ impl UrdfSource {
                         let ctx = self.ctx();
                         ctx.invalid(
                             ctx.link_el(&link.name),
-                            format!("<collision> mesh \"{filename}\": {m}"),
+                            format!("<collision> mesh \"{}\": {m}", filename.escape_debug()),
                         )
                     })?;
                     resolved.push((li, ci, found));

@@ -1,13 +1,15 @@
 //! The free-disk check of a recording: a run whose MCAP would not fit in the free space of its
 //! output filesystem is refused before it starts, instead of filling the disk after an hour.
 //!
-//! The estimate is `samples × bytes per sample`, with `samples = duration · rate + 1` (the
-//! rate is `recording.rate_hz`, else every step) and a per-sample size that grows with the
-//! links (one `/tf` transform each) and the joints (joint states, singular values, errors):
+//! The estimate is `fixed + samples × bytes per sample`, with `samples = duration · rate + 1`
+//! (the rate is `recording.rate_hz`, else every step), `fixed` for the schemas, the URDF text
+//! and the summary ([`RECORDING_FIXED_BYTES`]), and a per-sample size that grows with the links
+//! (one `/tf` transform each) and the joints (joint states, singular values, errors):
 //! [`bytes_per_sample`]. The recorder compresses its chunks with zstd; the constants are set
-//! above the compressed size measured on the shipped scenarios (840 B per sample for the
-//! 6-joint, 9-link NTU arm, where the estimate gives 1,216 B), so the estimate errs on the side
-//! of refusing. Contacts add a few bytes per contact point and are not counted.
+//! above the compressed sizes measured on recordings of the NTU arm (6 joints, 9 links: 256 B
+//! per sample holding still, up to ~470 B per sample moving in rapier with contacts; the
+//! estimate gives 608 B), so the estimate errs on the side of refusing. Contacts add a few
+//! bytes per contact point and are not counted.
 
 use std::path::{Path, PathBuf};
 
@@ -15,12 +17,14 @@ use robot_model::RobotModel;
 
 use crate::{RunnerError, Scenario};
 
+/// Bytes of a recording besides its samples (schemas, URDF text, summary), at most.
+pub const RECORDING_FIXED_BYTES: u64 = 64 << 10;
 /// Fixed bytes of every sample (headers, timestamps, the health and error channels).
-pub const SAMPLE_BASE_BYTES: u64 = 256;
+pub const SAMPLE_BASE_BYTES: u64 = 128;
 /// Bytes of every sample per link (its `/tf` transform).
-pub const SAMPLE_BYTES_PER_LINK: u64 = 64;
+pub const SAMPLE_BYTES_PER_LINK: u64 = 32;
 /// Bytes of every sample per joint (joint state, singular values, limits).
-pub const SAMPLE_BYTES_PER_JOINT: u64 = 64;
+pub const SAMPLE_BYTES_PER_JOINT: u64 = 32;
 
 /// What a recording of a scenario is expected to take.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,7 +35,7 @@ pub struct RecordingEstimate {
     pub bytes_per_sample: u64,
     /// Recording rate (Hz).
     pub rate_hz: f64,
-    /// `samples × bytes_per_sample`.
+    /// `RECORDING_FIXED_BYTES + samples × bytes_per_sample`.
     pub bytes: u64,
 }
 
@@ -61,7 +65,9 @@ pub fn estimate_recording(s: &Scenario, model: &RobotModel) -> RecordingEstimate
         samples,
         bytes_per_sample,
         rate_hz,
-        bytes: samples.saturating_mul(bytes_per_sample),
+        bytes: samples
+            .saturating_mul(bytes_per_sample)
+            .saturating_add(RECORDING_FIXED_BYTES),
     }
 }
 
