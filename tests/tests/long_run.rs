@@ -218,7 +218,7 @@ fn panda_press_with_its_welded_hand_stays_stable() {
 /// Runs `s`'s first obstacle as the table and its `osc_type2` for `duration` simulated seconds,
 /// asserting the module doc's bounds every step after the settle.
 fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
-    let p = prepare(&s).expect("prepare");
+    let p = prepare(s).expect("prepare");
     let model = &p.model;
     let n = model.dof();
     let spec = &s.controllers["osc_type2"];
@@ -250,7 +250,7 @@ fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
     let mut dy = DynamicsData::new(model);
     env.read_state(&mut q, &mut qd);
-    let mut stack = build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
+    let mut stack = build_stack(s, &p, "osc_type2", spec, &q).expect("stack");
     let hand: Vec<_> = hand_spec
         .links
         .iter()
