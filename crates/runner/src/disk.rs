@@ -55,11 +55,7 @@ pub fn estimate_recording(s: &Scenario, model: &RobotModel) -> RecordingEstimate
         .and_then(|r| r.rate_hz)
         .map_or(step_rate, |r| r.min(step_rate));
     // validated scenarios have a finite duration and rate; saturate anyway
-    let samples = (s.sim.duration * rate_hz)
-        .ceil()
-        .max(0.0)
-        .min(u64::MAX as f64) as u64
-        + 1;
+    let samples = ((s.sim.duration * rate_hz).ceil().max(0.0) as u64).saturating_add(1);
     let bytes_per_sample = bytes_per_sample(model.links().len(), model.dof());
     RecordingEstimate {
         samples,
