@@ -97,8 +97,16 @@ impl OscType2 {
         let n = model.dof();
         let mut params = params;
         let [s, e, w] = params.arm_joints(n);
-        (params.shoulder_joint, params.elbow_joint, params.wrist_joint) = (Some(s), Some(e), Some(w));
-        for (field, j) in [("shoulder_joint", s), ("elbow_joint", e), ("wrist_joint", w)] {
+        (
+            params.shoulder_joint,
+            params.elbow_joint,
+            params.wrist_joint,
+        ) = (Some(s), Some(e), Some(w));
+        for (field, j) in [
+            ("shoulder_joint", s),
+            ("elbow_joint", e),
+            ("wrist_joint", w),
+        ] {
             if j >= n {
                 return Err(ControllerError::InvalidParameter {
                     field,

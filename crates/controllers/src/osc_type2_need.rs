@@ -199,9 +199,12 @@ pub(crate) fn need_step(
     let mut h = [0.0f64; 6];
     let mut min_ratio = 1.0f64;
     let dyn_ = &common.dynamics;
-    for (i, hi) in h.iter_mut().enumerate().take(m) {
-        // σ_i = 0 past min(m, n): a task with more rows than joints is singular there
-        let sigma = svd.sigma.get(i).copied().unwrap_or(0.0);
+    // directions the SVD has: min(m, n). An arm with fewer joints than task rows (a 5-joint
+    // arm on the full task) has no joint direction for the others: they get no gain, and are
+    // not a singularity (they are structural)
+    let k = m.min(svd.sigma.len()).min(svd.u.ncols()).min(svd.v.ncols());
+    for (i, hi) in h.iter_mut().enumerate().take(k) {
+        let sigma = svd.sigma[i];
         let (mut dem_v, mut dem_a) = (0.0, 0.0);
         for row in 0..m {
             let u = svd.u[(row, i)];
@@ -233,15 +236,14 @@ pub(crate) fn need_step(
     }
     // escape from a collapsed Type-2 direction (and damping of it)
     let mut a = a;
-    let last = m - 1;
-    // σ = 0 past min(m, n), as above
+    let last = k.saturating_sub(1);
     let sigma_s = svd.sigma.get(last).copied().unwrap_or(0.0);
-    let collapse = if h[last] > 0.0 {
+    let collapse = if k > 0 && h[last] > 0.0 {
         1.0 - sigma_s / h[last]
     } else {
         0.0
     };
-    if p.escape && collapse > 0.0 && last < svd.v.ncols() {
+    if p.escape && collapse > 0.0 {
         let map = common.map;
         let c = fold_rate(
             &kin.jacobian,
@@ -278,7 +280,7 @@ pub(crate) fn need_step(
     }
     // J̃_h = Σ h_i ũ_i ṽ_iᵀ
     st.j_h.fill(0.0);
-    for (i, hi) in h.iter().enumerate().take(m) {
+    for (i, hi) in h.iter().enumerate().take(k) {
         for row in 0..m {
             let uh = svd.u[(row, i)] * hi;
             for col in 0..n {
@@ -292,7 +294,12 @@ pub(crate) fn need_step(
         &common.dynamics.chol,
         &common.bias,
         &a,
-        LambdaInverse::Cholesky,
+        // J̃_h has rank < m when the arm has fewer joints than task rows
+        if k == m {
+            LambdaInverse::Cholesky
+        } else {
+            LambdaInverse::Pseudo { rel_tol: 1e-10 }
+        },
         None,
         &mut common.ws,
         &mut common.sol.command,

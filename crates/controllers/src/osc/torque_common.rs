@@ -90,7 +90,12 @@ impl TorqueCommon {
         // b += D q̇: the URDF's viscous joint damping is part of the model and both engines
         // apply it, so it is compensated like the Coriolis terms (dry friction is not; see the
         // controllers README). Arms without damping keep b bit for bit.
-        for ((b, j), v) in self.bias.iter_mut().zip(ctx.model.joints()).zip(ctx.kin.qd.iter()) {
+        for ((b, j), v) in self
+            .bias
+            .iter_mut()
+            .zip(ctx.model.joints())
+            .zip(ctx.kin.qd.iter())
+        {
             if j.damping != 0.0 {
                 *b += j.damping * v;
             }
