@@ -51,7 +51,7 @@ pub const MAX_SUBSTEPS: usize = 64;
 ///   `kinematics` crate, `D` the URDF `<dynamics damping>`), classical RK4 with the torque held
 ///   over the step. Local error O(dt⁵): at 1 ms it is the reference for the rapier engine. With
 ///   damping, the step is split into as many RK4 sub-steps as keep the damping's stiffness
-///   inside RK4's stability interval (at most [`MAX_SUBSTEPS`]); without, it is one step.
+///   inside RK4's stability interval (at most 64, `MAX_SUBSTEPS`); without, it is one step.
 /// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
 ///   `q ← q + dt q̇` (exact for a held command).
 ///
