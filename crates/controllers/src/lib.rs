@@ -89,7 +89,7 @@ pub use osc_dls::{OscDls, OscDlsParams};
 pub use osc_svf::filtered_jacobian;
 pub use osc_svf::{OscSvf, OscSvfParams};
 pub use osc_type2::{
-    default_arm_joints, BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant,
+    BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant,
 };
 pub use path::{saturated_goal_law, LinePath};
 pub use pinv::solve as pinv_solve;

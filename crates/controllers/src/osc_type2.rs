@@ -29,7 +29,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::{Factor, TaskSpace};
+use singularity::{ArmJoints, Factor, TaskSpace};
 
 use crate::controller::{Controller, StepContext};
 use crate::error::{at_least_one, non_negative, positive, unit_interval};
@@ -47,7 +47,7 @@ mod internal;
 mod params;
 
 use fold_back::radial_complement;
-pub use params::{default_arm_joints, BoundaryJacobian, OscType2Params, Type2Variant};
+pub use params::{BoundaryJacobian, OscType2Params, Type2Variant};
 
 /// Mode of the type-II state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -69,6 +69,8 @@ pub struct OscType2 {
     /// Parameters.
     pub params: OscType2Params,
     common: TorqueCommon,
+    /// Shoulder, elbow and wrist joints (the spec's, else read from the arm at construction).
+    joints: ArmJoints,
     rotational: Vec<bool>,
     potential: PotentialWorkspace,
     /// Current mode.
@@ -96,16 +98,16 @@ impl OscType2 {
         params.validate()?;
         let n = model.dof();
         let mut params = params;
-        let [s, e, w] = params.arm_joints(n);
+        let joints = params.arm_joints(ArmJoints::for_model(model));
         (
             params.shoulder_joint,
             params.elbow_joint,
             params.wrist_joint,
-        ) = (Some(s), Some(e), Some(w));
+        ) = (Some(joints.shoulder), Some(joints.elbow), Some(joints.wrist));
         for (field, j) in [
-            ("shoulder_joint", s),
-            ("elbow_joint", e),
-            ("wrist_joint", w),
+            ("shoulder_joint", joints.shoulder),
+            ("elbow_joint", joints.elbow),
+            ("wrist_joint", joints.wrist),
         ] {
             if j >= n {
                 return Err(ControllerError::InvalidParameter {
@@ -120,6 +122,7 @@ impl OscType2 {
         Ok(OscType2 {
             params,
             common,
+            joints,
             rotational: model
                 .joints()
                 .iter()
@@ -193,7 +196,7 @@ impl Controller for OscType2 {
                 escape: p.escape,
                 escape_rate: p.escape_rate,
                 escape_step: p.escape_step,
-                joints: p.arm_joints(ctx.model.dof()),
+                joints: self.joints.as_array(),
             };
             need_step(&mut self.common, &mut self.need, &np, ctx, &prep);
             self.mode = match self.common.sol.status {
@@ -327,7 +330,7 @@ impl Controller for OscType2 {
                         let a = self.common.scaled_task(&(fstar - prep.jdqd), length);
                         let k = radial_complement(
                             ctx,
-                            &self.params,
+                            self.joints,
                             &self.common,
                             &mut self.j_c,
                             &a,

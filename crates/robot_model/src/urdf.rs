@@ -1,4 +1,7 @@
 //! URDF → [`RobotModel`]: parse once, validate everything, resolve names to ids.
+//!
+//! Kept in one file (about 580 lines): each element's check sits beside the code that reads
+//! it, so an error names the file, the element and the field from one place.
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};

@@ -1,5 +1,9 @@
 //! The closed loop of one scenario under one controller:
 //! sense → kinematics → analysis → control → actuate → step → record.
+//!
+//! About 520 lines: preparing a run (model, IK start, environment, recorder) and the loop that
+//! drives [`controllers::ControlStack`] share the scenario's error context; the loop itself is
+//! `run_one` (about 150 lines), the per-step tick is the stack's.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1,5 +1,8 @@
 //! The scenario file format (`scenarios/*.toml`, version 1), deserialised with serde
 //! (`deny_unknown_fields`) and validated into errors that name the file and the field.
+//!
+//! Kept in one file (about 630 lines): every field's type, default, documentation and check
+//! sit side by side, so the format and its validation cannot drift apart.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -5,6 +5,10 @@
 //! `ColliderSet` and `MultibodyJointSet`, and [`ArmHandles::step`] runs one control tick
 //! (read state → controller → actuators) while the physics step stays the caller's.
 //! [`crate::RapierEnv`] is a thin owner of a whole world built on the same calls.
+//!
+//! About 640 lines: the handles, their state I/O and the actuation recipe work on the same
+//! handle tables; building the arm (chain walk, masses, colliders, joints) is in
+//! `arm_build.rs` and `arm_attach.rs`.
 
 use std::collections::HashMap;
 

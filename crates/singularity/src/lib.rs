@@ -18,6 +18,8 @@
 //!   preallocated buffers with a deterministic sign convention;
 //! * [`ArmStructure`]: 3-1-2 arms detected from the geometry, with the closed-form
 //!   `det J = s2·c5·f1(q4)·f2(q4)` and the shoulder-centred blocks (theory §4.1);
+//! * [`ArmJoints`]: the joints whose origins are the shoulder, elbow and wrist (from the
+//!   3-1-2 geometry when detected, else by the number of joints);
 //! * [`adjugate_from_svd`]: adj(J) with the det(U)·det(V) sign (theory §10);
 //! * [`controllability`]: Type-1 / Type-2 by Lemma 4.2 and the null-step test (theory §4.3;
 //!   analysis-time, allocates);
@@ -44,6 +46,7 @@
 #![warn(missing_docs)]
 
 mod adjugate;
+mod arm_joints;
 mod classify;
 mod controllability;
 mod decoupled;
@@ -53,6 +56,7 @@ mod svd;
 mod task;
 
 pub use adjugate::{adjugate_cofactor, adjugate_from_svd, determinant_in_place};
+pub use arm_joints::ArmJoints;
 pub use classify::{Classification, Factor, ReachModel, Region, SingularityKind};
 pub use controllability::{
     controllability, controllability_with, Controllability, ControllabilityParams,

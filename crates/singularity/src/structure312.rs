@@ -120,6 +120,8 @@ pub struct ArmStructure {
     pub a4: f64,
     /// Shoulder centre S in the root (world) frame.
     pub shoulder_centre: Vector3<f64>,
+    /// Wrist centre W (where the axes of joints 4 and 5 meet) at q = 0, root frame.
+    pub wrist_centre: Vector3<f64>,
     /// s2 as a function of q2 (`q[1]`).
     pub shoulder: Sinusoid,
     /// c5 as a function of q5 (`q[4]`).
@@ -281,6 +283,7 @@ impl ArmStructure {
             a3,
             a4,
             shoulder_centre: s,
+            wrist_centre: w0,
             shoulder,
             wrist,
             elbow_internal,

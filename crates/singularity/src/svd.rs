@@ -5,6 +5,11 @@
 //! the orthogonal factor on that side and the column norms are the singular values. One-sided
 //! Jacobi has high relative accuracy: tiny singular values and their vectors come out accurate,
 //! which matters at a singularity (σ ≈ 0), unlike an eigen-decomposition of JᵀJ.
+//!
+//! One file of about 1,000 lines (70 of them tests) on purpose: the generic kernel, the fixed
+//! six-column kernel (and its AVX build) and the warm and paired entry points share one
+//! preparation, one sign convention and one basis completion; split, those would become a
+//! crate-wide internal API that every variant could call out of order.
 
 use nalgebra::{DMatrix, DVector, DVectorView};
 

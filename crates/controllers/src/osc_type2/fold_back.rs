@@ -38,17 +38,17 @@ impl OscType2 {
         let kin = ctx.kin;
         let s = kin
             .body_pos
-            .get(p.arm_joints(ctx.model.dof())[0])
+            .get(self.joints.shoulder)
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let e = kin
             .body_pos
-            .get(p.arm_joints(ctx.model.dof())[1])
+            .get(self.joints.elbow)
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let w = kin
             .body_pos
-            .get(p.arm_joints(ctx.model.dof())[2])
+            .get(self.joints.wrist)
             .copied()
             .unwrap_or_else(Vector3::zeros);
         let (l_u, l_f) = ((e - s).norm(), (w - e).norm());
@@ -124,7 +124,7 @@ impl OscType2 {
 /// returns m − 1.
 pub(super) fn radial_complement(
     ctx: &StepContext<'_>,
-    p: &OscType2Params,
+    joints: ArmJoints,
     c: &TorqueCommon,
     j_c: &mut DMatrix<f64>,
     a: &Vector6<f64>,
@@ -134,12 +134,12 @@ pub(super) fn radial_complement(
     let length = ctx.analysis_params.length();
     let s = kin
         .body_pos
-        .get(p.arm_joints(ctx.model.dof())[0])
+        .get(joints.shoulder)
         .copied()
         .unwrap_or_else(Vector3::zeros);
     let w = kin
         .body_pos
-        .get(p.arm_joints(ctx.model.dof())[2])
+        .get(joints.wrist)
         .copied()
         .unwrap_or_else(Vector3::zeros);
     let tip = kin.world_from_tip.translation.vector;

@@ -85,12 +85,13 @@ pub struct OscType2Params {
     pub fold_back_horizon: f64,
     /// Blend time from the path law back to the trajectory (s). Default 0.05 [theory §6.2].
     pub resume_blend: f64,
-    /// Joint whose origin is the shoulder centre S. Default: by the arm's DoF, see
-    /// [`default_arm_joints`].
+    /// Joint whose origin is the shoulder centre S. Default: read from the arm
+    /// (`singularity::ArmJoints::for_model`: the 3-1-2 geometry, else by the number of joints).
     pub shoulder_joint: Option<usize>,
-    /// Joint whose origin is the elbow. Default: by DoF ([`default_arm_joints`]).
+    /// Joint whose origin is the elbow. Default: read from the arm, as `shoulder_joint`.
     pub elbow_joint: Option<usize>,
-    /// Joint whose origin is the wrist centre W. Default: by DoF ([`default_arm_joints`]).
+    /// Joint whose origin is the wrist centre W. Default: read from the arm, as
+    /// `shoulder_joint`.
     pub wrist_joint: Option<usize>,
     /// Null-space potential torque on (switch off to see the difference). Default true.
     pub null_space_motion: bool,
@@ -155,40 +156,15 @@ impl HasGains for OscType2Params {
     }
 }
 
-/// The (shoulder, elbow, wrist) joints of a `dof`-joint arm when the spec names none, by the
-/// usual layout of published arms:
-/// - 6 joints (the stand-in arm, UR): 0, 3, 5;
-/// - 7 joints (Panda, xArm 7, iiwa: a roll joint between shoulder and elbow): 0, 3, 5;
-/// - more than 7 (torso joints in front of a 7-joint arm: PR2, TIAGo, TALOS, iCub):
-///   dof − 7, dof − 4, dof − 2;
-/// - fewer than 6 (SO-101, planar arms): 1 (0 for 3 joints or fewer), the middle, and dof − 2
-///   (dof − 1 for 4 joints or fewer).
-///
-/// They only place the reach shell of the boundary law (shoulder S, elbow, wrist centre W); an
-/// arm laid out otherwise should name its joints.
-pub fn default_arm_joints(dof: usize) -> [usize; 3] {
-    match dof {
-        0 => [0, 0, 0],
-        6 | 7 => [0, 3, 5],
-        n if n > 7 => [n - 7, n - 4, n - 2],
-        n => {
-            let s = if n <= 3 { 0 } else { 1 };
-            let w = if n <= 4 { n - 1 } else { n - 2 };
-            [s, (s + w).div_ceil(2).min(w), w]
-        }
-    }
-}
-
 impl OscType2Params {
-    /// (shoulder, elbow, wrist) joints for a `dof`-joint arm: the named ones, the others by
-    /// [`default_arm_joints`].
-    pub fn arm_joints(&self, dof: usize) -> [usize; 3] {
-        let d = default_arm_joints(dof);
-        [
-            self.shoulder_joint.unwrap_or(d[0]),
-            self.elbow_joint.unwrap_or(d[1]),
-            self.wrist_joint.unwrap_or(d[2]),
-        ]
+    /// The shoulder, elbow and wrist joints: the named ones, the others from `detected`
+    /// (`singularity::ArmJoints::for_model`).
+    pub fn arm_joints(&self, detected: ArmJoints) -> ArmJoints {
+        ArmJoints {
+            shoulder: self.shoulder_joint.unwrap_or(detected.shoulder),
+            elbow: self.elbow_joint.unwrap_or(detected.elbow),
+            wrist: self.wrist_joint.unwrap_or(detected.wrist),
+        }
     }
 
     /// Validated constructor: `self` when every field is in range, else the error naming the
