@@ -88,9 +88,7 @@ pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};
 pub use osc_dls::{OscDls, OscDlsParams};
 pub use osc_svf::filtered_jacobian;
 pub use osc_svf::{OscSvf, OscSvfParams};
-pub use osc_type2::{
-    BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant,
-};
+pub use osc_type2::{BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant};
 pub use path::{saturated_goal_law, LinePath};
 pub use pinv::solve as pinv_solve;
 pub use pinv::{Pinv, PinvParams};

@@ -103,7 +103,11 @@ impl OscType2 {
             params.shoulder_joint,
             params.elbow_joint,
             params.wrist_joint,
-        ) = (Some(joints.shoulder), Some(joints.elbow), Some(joints.wrist));
+        ) = (
+            Some(joints.shoulder),
+            Some(joints.elbow),
+            Some(joints.wrist),
+        );
         for (field, j) in [
             ("shoulder_joint", joints.shoulder),
             ("elbow_joint", joints.elbow),

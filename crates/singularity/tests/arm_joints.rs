@@ -20,17 +20,26 @@ fn a_312_arm_gets_the_joint_origins_nearest_its_centres() {
         forward_kinematics(&model, &mut kin, &DVector::zeros(model.dof()));
         let d = |k: usize, c| (kin.body_pos[k] - c).norm();
         for k in 0..=2 {
-            assert!(d(j.shoulder, arm.shoulder_centre) <= d(k, arm.shoulder_centre), "{name}");
+            assert!(
+                d(j.shoulder, arm.shoulder_centre) <= d(k, arm.shoulder_centre),
+                "{name}"
+            );
         }
         for k in 4..=5 {
-            assert!(d(j.wrist, arm.wrist_centre) <= d(k, arm.wrist_centre), "{name}");
+            assert!(
+                d(j.wrist, arm.wrist_centre) <= d(k, arm.wrist_centre),
+                "{name}"
+            );
         }
         assert_eq!(j.elbow, 3, "{name}");
         // the wrist centre is where axes 4 and 5 meet: W lies on both lines
         for k in 4..=5 {
             let z = kin.axis_world[k].normalize();
             let r = arm.wrist_centre - kin.body_pos[k];
-            assert!((r - z * r.dot(&z)).norm() < 1e-9 * model.reach(), "{name} axis {k}");
+            assert!(
+                (r - z * r.dot(&z)).norm() < 1e-9 * model.reach(),
+                "{name} axis {k}"
+            );
         }
     }
 }
@@ -40,7 +49,11 @@ fn other_arms_fall_back_to_the_layout_by_dof() {
     for n in 1..=9 {
         let model = robot_model::sample::serial_chain(n);
         if ArmStructure::detect(&model).is_none() {
-            assert_eq!(ArmJoints::for_model(&model), ArmJoints::by_dof(n), "n = {n}");
+            assert_eq!(
+                ArmJoints::for_model(&model),
+                ArmJoints::by_dof(n),
+                "n = {n}"
+            );
         }
     }
     let planar = planar_3r();
