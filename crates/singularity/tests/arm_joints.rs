@@ -18,7 +18,7 @@ fn a_312_arm_gets_the_joint_origins_nearest_its_centres() {
         let j = ArmJoints::for_model(&model);
         let mut kin = KinematicsData::new(&model);
         forward_kinematics(&model, &mut kin, &DVector::zeros(model.dof()));
-        let d = |k: usize, c| (kin.body_pos[k] - c).norm();
+        let d = |k: usize, c: nalgebra::Vector3<f64>| (kin.body_pos[k] - c).norm();
         for k in 0..=2 {
             assert!(
                 d(j.shoulder, arm.shoulder_centre) <= d(k, arm.shoulder_centre),
