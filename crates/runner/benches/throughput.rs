@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use runner::{run_one, RunOptions, Scenario};
+use runner::{build_stack, prepare, run_one, RunOptions, Scenario};
 
 struct Job {
     scenario: Scenario,
@@ -99,6 +99,25 @@ fn main() {
     let (wall, _, _) = pass(&one_step, 1, None);
     let (wall2, _, _) = pass(&one_step, 1, None);
     let setup = wall.min(wall2) / jobs.len() as f64;
+    // where the set-up goes: `prepare` (URDF parse, model compile, the start IK) and the
+    // control stack (controller, analysis buffers, reach model); the rest is the engine,
+    // the recorder and the one step
+    let (mut t_prepare, mut t_stack) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..2 {
+        let (mut tp, mut ts) = (0.0, 0.0);
+        for j in &jobs {
+            let t = Instant::now();
+            let p = prepare(&j.scenario).expect("prepare");
+            tp += t.elapsed().as_secs_f64();
+            let spec = &j.scenario.controllers[&j.label];
+            let t = Instant::now();
+            let stack = build_stack(&j.scenario, &p, &j.label, spec, &p.q0).expect("stack");
+            ts += t.elapsed().as_secs_f64();
+            std::hint::black_box(stack);
+        }
+        t_prepare = t_prepare.min(tp / jobs.len() as f64);
+        t_stack = t_stack.min(ts / jobs.len() as f64);
+    }
 
     println!(
         "{:>8} {:>10} {:>10} {:>12} {:>14}",
@@ -134,6 +153,12 @@ fn main() {
         setup * 1e3,
         100.0 * setup / (setup + two_s),
         (setup + two_s) * 1e3
+    );
+    println!(
+        "  of which prepare (parse, compile, start IK) {:.2} ms, control stack {:.2} ms, engine + recorder + one step {:.2} ms",
+        t_prepare * 1e3,
+        t_stack * 1e3,
+        (setup - t_prepare - t_stack) * 1e3
     );
     let _ = std::fs::remove_dir_all(&tmp);
 }
