@@ -1,5 +1,6 @@
 //! Pins determinism: the same scenario run twice gives byte-identical MCAP files (sim-time
-//! stamps, no wall clock), on both engines.
+//! stamps, no wall clock), on both engines, and `compare` (one shared prepare) records the same
+//! bytes as separate runs.
 
 use runner::{run_one, RunOptions, Scenario};
 use singular_tests::{target_dir, workspace_root};
@@ -64,4 +65,32 @@ fn same_scenario_twice_gives_identical_bytes_rapier() {
         files.push(std::fs::read(&out).unwrap());
     }
     assert!(files[0] == files[1], "rapier recordings differ");
+}
+
+#[test]
+fn compare_sharing_one_prepare_records_what_separate_runs_record() {
+    // `compare` parses, compiles and solves the start once for all its controllers
+    let s =
+        Scenario::from_file(&workspace_root().join("tests/fixtures/quick.toml")).expect("scenario");
+    let labels = s.labels();
+    assert!(labels.len() >= 2, "{labels:?}");
+    let dir = target_dir().join("determinism").join("compare");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = runner::compare(&s, &labels, Some(&dir), None, None);
+    for (label, run) in &out.runs {
+        run.as_ref().expect("compare run");
+        let shared = std::fs::read(dir.join(format!("{}_{label}.mcap", s.name))).unwrap();
+        let alone_path = dir.join(format!("alone_{label}.mcap"));
+        run_one(
+            &s,
+            label,
+            &RunOptions {
+                out: Some(alone_path.clone()),
+                ..Default::default()
+            },
+        )
+        .expect("run");
+        let alone = std::fs::read(&alone_path).unwrap();
+        assert!(shared == alone, "{label}: compare and run_one differ");
+    }
 }

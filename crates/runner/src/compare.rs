@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 
-use crate::run::{recording_path, run_one, RunOptions, RunOutput};
+use crate::run::{prepare, recording_path, run_one, RunOptions, RunOutput};
 use crate::scenario::Scenario;
 use crate::RunnerError;
 
@@ -23,6 +23,9 @@ pub fn compare(
     interrupt: Option<&AtomicBool>,
     progress: Option<&(dyn Fn(&str, f64) + Sync)>,
 ) -> CompareOutput {
+    // parsed, compiled and solved for its start once; a scenario that fails to prepare is
+    // left to each run, which reports the same error under its label
+    let prepared = prepare(s).ok();
     let runs = labels
         .par_iter()
         .map(|label| {
@@ -36,6 +39,7 @@ pub fn compare(
                 interrupt,
                 progress: cb_ref,
                 keep_trace: true,
+                prepared: prepared.as_ref(),
             };
             (label.clone(), run_one(s, label, &opts))
         })

@@ -31,6 +31,10 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a (dyn Fn(f64) + Sync)>,
     /// Keep the per-step trace (for plots); off saves memory on long runs.
     pub keep_trace: bool,
+    /// The scenario's [`prepare`] output, shared by the runs of one scenario (`compare` builds
+    /// it once for all its controllers). `None`: the run prepares its own. It must come from
+    /// `prepare` of the same scenario.
+    pub prepared: Option<&'a Prepared>,
 }
 
 impl Default for RunOptions<'_> {
@@ -40,6 +44,7 @@ impl Default for RunOptions<'_> {
             interrupt: None,
             progress: None,
             keep_trace: true,
+            prepared: None,
         }
     }
 }
@@ -341,20 +346,27 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
                 s.labels().join(", ")
             ),
         })?;
-    let p = prepare(s)?;
+    let owned;
+    let p = match opts.prepared {
+        Some(p) => p,
+        None => {
+            owned = prepare(s)?;
+            &owned
+        }
+    };
     let model = &p.model;
     let n = model.dof();
-    let mut env = build_env(s, &p)?;
+    let mut env = build_env(s, p)?;
 
     // buffers, sized once
     let mut q = DVector::zeros(n);
     let mut qd = DVector::zeros(n);
     env.read_state(&mut q, &mut qd);
-    let mut stack = build_stack(s, &p, label, spec, &q)?;
+    let mut stack = build_stack(s, p, label, spec, &q)?;
     let m = stack.analysis().report.raw.sigma.len();
     let steps = s.steps();
     let mut obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
-    let (hdr, fixed_frames) = header(s, &p, label, spec, m);
+    let (hdr, fixed_frames) = header(s, p, label, spec, m);
     let mut sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
     let mut log_line = String::with_capacity(128);
     let mut recorder = open_recorder(s, opts)?;

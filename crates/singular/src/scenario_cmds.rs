@@ -212,6 +212,7 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
         interrupt: Some(interrupt),
         progress: Some(&progress),
         keep_trace: true,
+        prepared: None,
     };
     let result = run_one(&scenario, &label, &opts);
     if let Some(b) = &bar {

@@ -358,6 +358,7 @@ fn run_unit(
                 interrupt,
                 progress: None,
                 keep_trace: false,
+                prepared: None,
             },
         )
     });
