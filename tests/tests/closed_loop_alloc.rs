@@ -6,7 +6,10 @@
 //! Asserted: zero on the ideal engine with recording off (everything the project's loop owns:
 //! tick, observers, the RK4 engine). Measured and printed, asserted only with
 //! `SINGULAR_STRICT_ALLOC=1`, because the allocations are inside third-party code we call:
-//! rapier's `PhysicsPipeline::step` (measured ~22 per step on the NTU arm) and the MCAP writer
+//! rapier's `PhysicsPipeline::step` (measured ~22 per step on the NTU arm: rapier 0.36.1
+//! builds two new LU factorisations of the multibody's augmented mass in every substep, its own
+//! "TODO: avoid allocation inside LU at each timestep", and its energy guard clones the
+//! generalised velocities and forces) and the MCAP writer
 //! behind `McapRecorder::record` (measured ~2.5 per recorded sample, type2_internal at
 //! 250 Hz).
 

@@ -9,12 +9,18 @@
 //! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p singular-tests --test fuzz_scenario -- --nocapture
 //! ```
 //!
-//! (`SINGULAR_FUZZ_SECONDS=<s>` stops at a wall-clock budget and reports the count run.)
+//! (`SINGULAR_FUZZ_SECONDS=<s>` stops at a wall-clock budget and reports the count run.) A
+//! watchdog treats a case that runs for more than 60 s as a failure: it prints the count, the
+//! seed file and the mutated text, and exits 1 (the first 10^6 campaign hung in nalgebra's
+//! `Rotation3::from_matrix`; `tests/bad_inputs/fuzz_rotation_hang.toml`). Progress goes to
+//! stderr every 100,000 cases.
 
 use std::cell::Cell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -103,6 +109,30 @@ fn mutated_scenarios_never_panic() {
         0..seeds.len(),
         proptest::collection::vec((any::<usize>(), 0usize..40, token(), any::<u8>()), 1..4),
     );
+    // the case in flight, for the watchdog: (number, seed file, text)
+    let current = Arc::new(Mutex::new((0u64, PathBuf::new(), String::new())));
+    let counter = Arc::new(AtomicU64::new(0));
+    {
+        let (current, counter) = (Arc::clone(&current), Arc::clone(&counter));
+        std::thread::spawn(move || {
+            let (mut last, mut since) = (u64::MAX, Instant::now());
+            loop {
+                std::thread::sleep(Duration::from_secs(1));
+                let now = counter.load(Ordering::Relaxed);
+                if now != last {
+                    (last, since) = (now, Instant::now());
+                } else if since.elapsed() > Duration::from_secs(60) {
+                    let (k, path, text) = current.lock().map(|c| c.clone()).unwrap_or_default();
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "fuzz_scenario: FAILED: case {k} (from {}) has run for 60 s: {text:?}",
+                        path.display()
+                    );
+                    std::process::exit(1);
+                }
+            }
+        });
+    }
     let result = runner.run(&strategy, |(seed, edits)| {
         if deadline.is_some_and(|d| Instant::now() > d) {
             return Ok(()); // over the wall-clock budget: the count below says how many ran
@@ -112,6 +142,21 @@ fn mutated_scenarios_never_panic() {
         let mut text = original.clone();
         for (at, len, token, mode) in &edits {
             text = mutate(&text, *at, *len, token, *mode);
+        }
+        if let Ok(mut c) = current.lock() {
+            c.0 = ran.get();
+            c.1.clone_from(path);
+            c.2.clone_from(&text);
+        }
+        counter.store(ran.get(), Ordering::Relaxed);
+        if ran.get().is_multiple_of(100_000) {
+            let _ = writeln!(
+                std::io::stderr(),
+                "fuzz_scenario: {} cases, {} accepted, {:.0} s",
+                ran.get(),
+                accepted.get(),
+                started.elapsed().as_secs_f64()
+            );
         }
         let result = std::panic::catch_unwind(|| {
             Scenario::from_str(&text, Path::new(path))

@@ -53,7 +53,16 @@ impl OrientationSpec {
                 if !orth.is_finite() || orth > 1e-6 || mat.determinant() < 0.0 {
                     return Err(bad("matrix must be a rotation (orthonormal, det +1)"));
                 }
-                Ok(Rotation3::from_matrix(&mat))
+                // Not `Rotation3::from_matrix`: its iterative polar decomposition never returns
+                // on some exact or near rotations (e.g. [[-1,0,0],[0,1e-8,1],[0,1,0]], found
+                // by the scenario fuzzer) and returns a wrong rotation on others (diag(-1,1,-1);
+                // nalgebra issues 1078, 1177, 1583). The quaternion of the matrix (closed form)
+                // is the nearest rotation to first order, and the check above bounds the rest.
+                // (renormalised: on a matrix that is not exactly orthonormal the closed form's
+                // quaternion is not exactly a unit one)
+                let q =
+                    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(mat));
+                Ok(UnitQuaternion::from_quaternion(q.into_inner()).to_rotation_matrix())
             }
             OrientationSpec::Quaternion([w, x, y, z]) => {
                 let q = Quaternion::new(*w, *x, *y, *z);

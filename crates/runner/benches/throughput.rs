@@ -96,27 +96,38 @@ fn main() {
             }
         })
         .collect();
-    let (wall, _, _) = pass(&one_step, 1, None);
-    let (wall2, _, _) = pass(&one_step, 1, None);
-    let setup = wall.min(wall2) / jobs.len() as f64;
-    // where the set-up goes: `prepare` (URDF parse, model compile, the start IK) and the
-    // control stack (controller, analysis buffers, reach model); the rest is the engine,
-    // the recorder and the one step
-    let (mut t_prepare, mut t_stack) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..2 {
-        let (mut tp, mut ts) = (0.0, 0.0);
-        for j in &jobs {
+    // Where the set-up goes, each job timed in one sequential loop (the fastest of 3 rounds):
+    // the whole one-step run, and separately `prepare` (URDF parse, model compile, the start IK)
+    // and the control stack (controller, analysis buffers, reach model); the rest is the
+    // engine, the recorder and the one step.
+    let (mut setup, mut t_prepare, mut t_stack) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut slowest: Vec<(f64, String)> = Vec::new();
+    for _ in 0..3 {
+        let (mut tr, mut tp, mut ts) = (0.0, 0.0, 0.0);
+        slowest.clear();
+        for j in &one_step {
             let t = Instant::now();
             let p = prepare(&j.scenario).expect("prepare");
-            tp += t.elapsed().as_secs_f64();
+            let dt = t.elapsed().as_secs_f64();
+            tp += dt;
+            slowest.push((dt, j.scenario.name.clone()));
             let spec = &j.scenario.controllers[&j.label];
             let t = Instant::now();
             let stack = build_stack(&j.scenario, &p, &j.label, spec, &p.q0).expect("stack");
             ts += t.elapsed().as_secs_f64();
             std::hint::black_box(stack);
+            let opts = RunOptions {
+                keep_trace: false,
+                ..Default::default()
+            };
+            let t = Instant::now();
+            std::hint::black_box(run_one(&j.scenario, &j.label, &opts).expect("run"));
+            tr += t.elapsed().as_secs_f64();
         }
-        t_prepare = t_prepare.min(tp / jobs.len() as f64);
-        t_stack = t_stack.min(ts / jobs.len() as f64);
+        let k = jobs.len() as f64;
+        setup = setup.min(tr / k);
+        t_prepare = t_prepare.min(tp / k);
+        t_stack = t_stack.min(ts / k);
     }
 
     println!(
@@ -160,5 +171,14 @@ fn main() {
         t_stack * 1e3,
         (setup - t_prepare - t_stack) * 1e3
     );
+    slowest.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut seen = std::collections::BTreeSet::new();
+    let top: Vec<String> = slowest
+        .iter()
+        .filter(|(_, name)| seen.insert(name.clone()))
+        .take(3)
+        .map(|(t, name)| format!("{name} {:.2} ms", t * 1e3))
+        .collect();
+    println!("  slowest prepare: {}", top.join(", "));
     let _ = std::fs::remove_dir_all(&tmp);
 }
