@@ -103,7 +103,14 @@ pub(crate) const TRIANGLE_EXCESS_ACCEPTED: f64 = 0.01;
 pub(crate) fn physical_violation(i: &Matrix3<f64>) -> Option<Unphysical> {
     let scale = i.abs().max().max(1e-12);
     let tol = 1e-9 * scale;
-    let eig = i.symmetric_eigenvalues();
+    // bounded (`symmetric_eigenvalues` iterates without limit; nalgebra issue 1528)
+    let Some(eig) =
+        nalgebra::SymmetricEigen::try_new(*i, f64::EPSILON, 10_000).map(|e| e.eigenvalues)
+    else {
+        return Some(Unphysical::NotPsd(
+            "<inertia>: its principal moments did not converge".to_string(),
+        ));
+    };
     let (e0, e1, e2) = (eig[0], eig[1], eig[2]);
     if e0.min(e1).min(e2) < -tol {
         return Some(Unphysical::NotPsd(format!(

@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// Cap on the iterations of the 6×6 eigen-decomposition (it converges in tens).
+const EIGEN_MAX_ITER: usize = 10_000;
+
 /// Fixed-size 6×6 path of [`super::solve`] (nalgebra stack matrices): `A = L⁻¹ Jᵀ`, `Λ⁻¹ = Aᵀ A`,
 /// `M⁻¹ Jᵀ = L⁻ᵀ A`; Λ by Cholesky where Λ⁻¹ is well conditioned, the damped law by the
 /// Cholesky of `Λ⁻² + λ² I` (`Λ_λ = (Λ⁻² + λ²I)⁻¹ Λ⁻¹ = Q diag(e/(e² + λ²)) Qᵀ`), and the
@@ -100,42 +103,17 @@ pub(super) fn solve6(
         Some(x) => x,
         None => {
             info.fell_back = true;
-            let eig = nalgebra::SymmetricEigen::new(lam_inv);
-            let e_max = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
-            let tol = match law {
-                LambdaInverse::Pseudo { rel_tol } => rel_tol,
-                _ => 1e-12,
-            };
-            let mut f = Vector6::zeros();
-            let mut rank = 0;
-            let mut e_min = f64::INFINITY;
-            for i in 0..6 {
-                let e = eig.eigenvalues[i];
-                e_min = e_min.min(e);
-                f[i] = match law {
-                    LambdaInverse::Damped { lambda_sq } => {
-                        let d = e * e + lambda_sq;
-                        if e > 0.0 && d > 0.0 {
-                            e / d
-                        } else {
-                            0.0
-                        }
-                    }
-                    _ => {
-                        if e > tol * e_max && e > 0.0 {
-                            1.0 / e
-                        } else {
-                            0.0
-                        }
-                    }
-                };
-                if f[i] > 0.0 {
-                    rank += 1;
+            // bounded: `SymmetricEigen::new` iterates without limit, and never returns on some
+            // inputs (nalgebra issue 1528); the same algorithm and tolerance, capped, with no
+            // direction kept when it does not converge
+            match nalgebra::SymmetricEigen::try_new(lam_inv, f64::EPSILON, EIGEN_MAX_ITER) {
+                None => {
+                    info.rank = 0;
+                    info.e_min = 0.0;
+                    Matrix6::zeros()
                 }
+                Some(eig) => pseudo_lambda(&eig, law, &mut info),
             }
-            info.rank = rank;
-            info.e_min = e_min;
-            eig.eigenvectors * Matrix6::from_diagonal(&f) * eig.eigenvectors.transpose()
         }
     };
     ws.lambda = lambda;
@@ -156,4 +134,48 @@ pub(super) fn solve6(
     }
     tau.copy_from_slice(t.as_slice());
     info
+}
+
+/// Pseudo-inverse (or damped inverse) of Λ⁻¹ from its eigen-decomposition: the gains by `law`,
+/// with `info.rank` and `info.e_min` set.
+fn pseudo_lambda(
+    eig: &nalgebra::SymmetricEigen<f64, nalgebra::U6>,
+    law: LambdaInverse,
+    info: &mut OscInfo,
+) -> Matrix6<f64> {
+    let e_max = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+    let tol = match law {
+        LambdaInverse::Pseudo { rel_tol } => rel_tol,
+        _ => 1e-12,
+    };
+    let mut f = Vector6::zeros();
+    let mut rank = 0;
+    let mut e_min = f64::INFINITY;
+    for i in 0..6 {
+        let e = eig.eigenvalues[i];
+        e_min = e_min.min(e);
+        f[i] = match law {
+            LambdaInverse::Damped { lambda_sq } => {
+                let d = e * e + lambda_sq;
+                if e > 0.0 && d > 0.0 {
+                    e / d
+                } else {
+                    0.0
+                }
+            }
+            _ => {
+                if e > tol * e_max && e > 0.0 {
+                    1.0 / e
+                } else {
+                    0.0
+                }
+            }
+        };
+        if f[i] > 0.0 {
+            rank += 1;
+        }
+    }
+    info.rank = rank;
+    info.e_min = e_min;
+    eig.eigenvectors * Matrix6::from_diagonal(&f) * eig.eigenvectors.transpose()
 }
