@@ -45,6 +45,18 @@ fn a_312_arm_gets_the_joint_origins_nearest_its_centres() {
 }
 
 #[test]
+fn the_stand_in_arms_keep_their_documented_joints() {
+    // joints 1–3 share their origin with S (the first is taken), joint 6 sits at W
+    let expected = ArmJoints {
+        shoulder: 0,
+        elbow: 3,
+        wrist: 5,
+    };
+    assert_eq!(ArmJoints::for_model(&ntu()), expected);
+    assert_eq!(ArmJoints::for_model(&ntu_ideal()), expected);
+}
+
+#[test]
 fn other_arms_fall_back_to_the_layout_by_dof() {
     for n in 1..=9 {
         let model = robot_model::sample::serial_chain(n);
