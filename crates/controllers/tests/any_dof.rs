@@ -79,5 +79,10 @@ fn every_kind_ticks_finite_commands_on_arms_of_any_dof() {
             }
         }
     }
-    assert!(ticked > 20_000, "{ticked}");
+    // every kind but the adjoint method built and ticked on every arm
+    let kinds = specs().len();
+    assert!(
+        ticked >= (kinds - 1) * 9 * 200,
+        "{ticked} ticks of {kinds} kinds"
+    );
 }
