@@ -4,14 +4,15 @@
 //! scenarios on the ideal and the rapier engine, recording off and on.
 //!
 //! Asserted: zero on the ideal engine with recording off (everything the project's loop owns:
-//! tick, observers, the RK4 engine). Measured and printed, asserted only with
-//! `SINGULAR_STRICT_ALLOC=1`, because the allocations are inside third-party code we call:
-//! rapier's `PhysicsPipeline::step` (measured ~22 per step on the NTU arm: rapier 0.36.1
-//! builds two new LU factorisations of the multibody's augmented mass in every substep, its own
-//! "TODO: avoid allocation inside LU at each timestep", and its energy guard clones the
-//! generalised velocities and forces) and the MCAP writer
-//! behind `McapRecorder::record` (measured ~2.5 per recorded sample, type2_internal at
-//! 250 Hz).
+//! tick, observers, the RK4 engine). On the rapier engine, asserted that nothing allocates on
+//! every step (fewer than one allocation per two steps): the patched rapier
+//! (`vendor/rapier3d-f64`) refactorises its multibody LU in place and reuses the energy
+//! guard's vectors, the solver's velocity buffers, its stage-sync cursors and the
+//! modified-bodies list, where rapier 0.36.1 allocated 22–25 times per step. What remains
+//! is occasional and third-party: parry's BVH updates, rapier's island bookkeeping and
+//! contact manifolds (measured 0.00–0.01 per step in free motion, 0.12–0.26 wiping a table),
+//! and the MCAP writer behind `McapRecorder::record` (about 0.08 per step at 250 Hz, on its
+//! writer thread). `SINGULAR_STRICT_ALLOC=1` asserts zero for every run.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
@@ -102,7 +103,8 @@ fn run_one_allocates_nothing_per_step_after_warm_up() {
                         "{file} {engine:?} {label} recording {record}: {n} allocations after warm-up ({per_step:.2} per step)"
                     );
                     let owned = engine == Engine::Ideal && !record;
-                    if n != 0 && (owned || strict) {
+                    let recurring = engine == Engine::Rapier && per_step >= 0.5;
+                    if (n != 0 && (owned || strict)) || recurring {
                         failures.push(format!(
                             "{file} {engine:?} {label} recording {record}: {n} allocations in percent windows {windows:?}"
                         ));

@@ -28,6 +28,30 @@ pub struct StepContext<'a> {
     pub dt: f64,
 }
 
+impl<'a> StepContext<'a> {
+    /// A context put together by hand, for driving a controller on data of your choosing
+    /// (tests, replays). In a control loop, [`crate::ControlStack::tick`] builds it.
+    pub fn new(
+        model: &'a RobotModel,
+        kin: &'a KinematicsData,
+        analysis: &'a SingularityData,
+        analysis_params: &'a AnalysisParams,
+        goal: &'a dyn Trajectory,
+        t: f64,
+        dt: f64,
+    ) -> Self {
+        Self {
+            model,
+            kin,
+            analysis,
+            analysis_params,
+            goal,
+            t,
+            dt,
+        }
+    }
+}
+
 /// A singularity-handling controller: `(model, kinematics, analysis, goal, t) => Solution`.
 ///
 /// Built once (all buffers sized from the model), then stepped; a step neither allocates nor

@@ -108,55 +108,6 @@ impl OscWorkspace {
             full_outputs: true,
         }
     }
-
-    /// The textbook operational terms of the last [`solve`] (same task metric):
-    /// `μ = J̄ᵀ b − Λ J̇q̇` and `p = J̄ᵀ g` (leading `rows` entries), for diagnostics and
-    /// identity checks (`τ = Jᵀ(Λ F* + μ + p)` when J is square and invertible).
-    pub fn operational_terms(
-        &self,
-        b: &DVector<f64>,
-        g: &DVector<f64>,
-        jdqd: &Vector6<f64>,
-    ) -> (Vector6<f64>, Vector6<f64>) {
-        let k = self.rows;
-        let n = self.minv_jt.nrows();
-        debug_assert!(
-            b.len() == n && g.len() == n,
-            "b and g have one entry per joint"
-        );
-        // J̄ᵀ x = Λ (M⁻¹Jᵀ)ᵀ x
-        let (mut jb, mut jg) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
-        for r in 0..k {
-            for c in 0..n {
-                jb[r] += self.minv_jt[(c, r)] * b[c];
-                jg[r] += self.minv_jt[(c, r)] * g[c];
-            }
-            jb[r] -= jdqd[r];
-        }
-        let (mut mu, mut p) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
-        for r in 0..k {
-            for c in 0..k {
-                mu[r] += self.lambda[(r, c)] * jb[c];
-                p[r] += self.lambda[(r, c)] * jg[c];
-            }
-        }
-        (mu, p)
-    }
-
-    /// `J̄ = M⁻¹ Jᵀ Λ` (n×rows) of the last [`solve`] into `out` (n×m, leading columns).
-    pub fn dynamically_consistent_inverse(&self, out: &mut DMatrix<f64>) {
-        let k = self.rows;
-        let n = self.minv_jt.nrows().min(out.nrows());
-        for r in 0..n {
-            for c in 0..k.min(out.ncols()) {
-                let mut s = 0.0;
-                for p in 0..k {
-                    s += self.minv_jt[(r, p)] * self.lambda[(p, c)];
-                }
-                out[(r, c)] = s;
-            }
-        }
-    }
 }
 
 /// Builds Λ (leading k×k of `ws.lambda`) from `ws.lambda_inv` by `law`.

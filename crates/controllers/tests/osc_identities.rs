@@ -35,6 +35,45 @@ fn state(q: &DVector<f64>) -> State {
     State { kin, dy, data }
 }
 
+/// `J̄ = M⁻¹ Jᵀ Λ` (n × rows) of the last `osc_solve`, from the workspace's outputs.
+fn dynamically_consistent_inverse(ws: &OscWorkspace, out: &mut DMatrix<f64>) {
+    let (n, k) = (ws.minv_jt.nrows(), ws.rows);
+    assert!(out.nrows() == n && out.ncols() >= k);
+    for r in 0..n {
+        for c in 0..k {
+            out[(r, c)] = (0..k).map(|p| ws.minv_jt[(r, p)] * ws.lambda[(p, c)]).sum();
+        }
+    }
+}
+
+/// The textbook operational terms of the last `osc_solve`: `μ = J̄ᵀ b − Λ J̇q̇` and
+/// `p = J̄ᵀ g` (leading `rows` entries), with `J̄ᵀ x = Λ (M⁻¹Jᵀ)ᵀ x`.
+fn operational_terms(
+    ws: &OscWorkspace,
+    b: &DVector<f64>,
+    g: &DVector<f64>,
+    jdqd: &Vector6<f64>,
+) -> (Vector6<f64>, Vector6<f64>) {
+    let (n, k) = (ws.minv_jt.nrows(), ws.rows);
+    assert!(b.len() == n && g.len() == n);
+    let (mut jb, mut jg) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
+    for r in 0..k {
+        for c in 0..n {
+            jb[r] += ws.minv_jt[(c, r)] * b[c];
+            jg[r] += ws.minv_jt[(c, r)] * g[c];
+        }
+        jb[r] -= jdqd[r];
+    }
+    let (mut mu, mut p) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
+    for r in 0..k {
+        for c in 0..k {
+            mu[r] += ws.lambda[(r, c)] * jb[c];
+            p[r] += ws.lambda[(r, c)] * jg[c];
+        }
+    }
+    (mu, p)
+}
+
 fn minv(dy: &DynamicsData) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(6, 6);
     for c in 0..6 {
@@ -85,7 +124,7 @@ fn reference_values_and_dynamically_consistent_inverse_at_the_generic_pose() {
         ws.lambda[(0, 0)]
     );
     let mut jbar = DMatrix::zeros(6, 6);
-    ws.dynamically_consistent_inverse(&mut jbar);
+    dynamically_consistent_inverse(&ws, &mut jbar);
     assert!((&j * &jbar - DMatrix::identity(6, 6)).amax() < 1e-10);
     let nt = DMatrix::identity(6, 6) - j.transpose() * jbar.transpose();
     assert!((&j * minv(&s.dy) * &nt).amax() < 1e-10);
@@ -125,7 +164,7 @@ fn collapsed_projector_at_the_shoulder_singularity_moves_joints_1_and_3() {
         &mut tau,
     );
     let mut jbar = DMatrix::zeros(6, 6);
-    ws.dynamically_consistent_inverse(&mut jbar);
+    dynamically_consistent_inverse(&ws, &mut jbar);
     let jc5 = jc.rows(0, 5).into_owned();
     let jbar5 = jbar.columns(0, 5).into_owned();
     assert!((&jc5 * &jbar5 - DMatrix::identity(5, 5)).amax() < 1e-9);
@@ -257,7 +296,7 @@ fn textbook_form_with_mu_and_p_equals_the_joint_space_form() {
         &mut ws,
         &mut tau,
     );
-    let (mu, p) = ws.operational_terms(&dy.coriolis, &dy.gravity, &kin.bias_acceleration);
+    let (mu, p) = operational_terms(&ws, &dy.coriolis, &dy.gravity, &kin.bias_acceleration);
     let f = ws.lambda * fstar + mu + p;
     let tau_textbook = j.transpose() * DVector::from_column_slice(f.as_slice());
     assert!((tau_textbook - tau).amax() < 1e-9);

@@ -192,15 +192,7 @@ fn context<'a>(
     analysis_params: &'a AnalysisParams,
     goal: &'a Goal,
 ) -> StepContext<'a> {
-    StepContext {
-        model,
-        kin,
-        analysis,
-        analysis_params,
-        goal,
-        t: 0.0,
-        dt: 1e-3,
-    }
+    StepContext::new(model, kin, analysis, analysis_params, goal, 0.0, 1e-3)
 }
 
 #[test]
