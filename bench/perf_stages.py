@@ -15,7 +15,7 @@ import sys
 
 STAGES = [
     ("multibody dynamics: M, Coriolis, LU (every substep)",
-     r"update_mass_matrix|quadform|LU<|lu::|update_acceleration|update_velocities|free_velocity_energy_guard|gemm|gemv|dof_inverse_inertia|rearrange"),
+     r"update_mass_matrix|quadform|LU<|lu::|MultibodyLu|update_acceleration|update_velocities|free_velocity_energy_guard|gemm|gemv|dof_inverse_inertia|rearrange"),
     ("multibody FK + body poses/velocities (every substep)",
      r"Multibody::forward_kinematics|body_to_parent|update_rigid_bodies|MultibodyJoint::jacobian|jacobian_mul_coordinates|MultibodyJoint::integrate|Multibody::integrate|world_com|world_inv_inertia|update_world_mass_properties|apply_displacements|sincos|sin|cos"),
     ("joint rows: limits and motors (every substep)",

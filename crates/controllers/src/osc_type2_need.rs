@@ -203,8 +203,12 @@ pub(crate) fn need_step(
     // arm on the full task) has no joint direction for the others: they get no gain, and are
     // not a singularity (they are structural)
     let k = m.min(svd.sigma.len()).min(svd.u.ncols()).min(svd.v.ncols());
+    let m_data = dyn_.mass_matrix.as_slice();
+    let m_col = |j: usize| &m_data[j * n..(j + 1) * n];
+    debug_assert!(dyn_.mass_matrix.nrows() == n && svd.v.nrows() == n);
     for (i, hi) in h.iter_mut().enumerate().take(k) {
         let sigma = svd.sigma[i];
+        let v_col = &svd.v.as_slice()[i * n..(i + 1) * n];
         let (mut dem_v, mut dem_a) = (0.0, 0.0);
         for row in 0..m {
             let u = svd.u[(row, i)];
@@ -218,9 +222,11 @@ pub(crate) fn need_step(
             if qd_max.is_finite() && qd_max > 0.0 {
                 need = need.max(dem_v.abs() * vj / qd_max);
             }
+            // (M ṽ_i)_j, summed over k in order; M is stored symmetric (CRBA writes both
+            // halves), so its column j is row j, read contiguously
             let mut mv = 0.0;
-            for k in 0..n {
-                mv += dyn_.mass_matrix[(j, k)] * svd.v[(k, i)];
+            for (m_kj, v_ki) in m_col(j).iter().zip(v_col) {
+                mv += m_kj * v_ki;
             }
             let avail = share * (common.limits.effort[j] - common.bias[j].abs());
             if common.limits.effort[j].is_finite() {
@@ -279,12 +285,24 @@ pub(crate) fn need_step(
         }
     }
     // J̃_h = Σ h_i ũ_i ṽ_iᵀ
+    // (the same products summed in the same order of i as entry by entry, on contiguous
+    // columns: J̃_h, ũ and ṽ are column-major)
     st.j_h.fill(0.0);
+    debug_assert!(st.j_h.nrows() == m && st.j_h.ncols() == n && svd.u.nrows() == m);
+    let (u_data, v_data) = (svd.u.as_slice(), svd.v.as_slice());
     for (i, hi) in h.iter().enumerate().take(k) {
-        for row in 0..m {
-            let uh = svd.u[(row, i)] * hi;
-            for col in 0..n {
-                st.j_h[(row, col)] += uh * svd.v[(col, i)];
+        let mut uh = [0.0f64; 6];
+        for (o, u) in uh.iter_mut().zip(&u_data[i * m..(i + 1) * m]) {
+            *o = u * hi;
+        }
+        for (jh_col, v) in st
+            .j_h
+            .as_mut_slice()
+            .chunks_exact_mut(m)
+            .zip(&v_data[i * n..(i + 1) * n])
+        {
+            for (o, uh) in jh_col.iter_mut().zip(&uh) {
+                *o += uh * v;
             }
         }
     }
