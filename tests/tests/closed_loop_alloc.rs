@@ -12,7 +12,9 @@
 //! is occasional and third-party: parry's BVH updates, rapier's island bookkeeping and
 //! contact manifolds (measured 0.00–0.01 per step in free motion, 0.12–0.26 wiping a table),
 //! and the MCAP writer behind `McapRecorder::record` (about 0.08 per step at 250 Hz, on its
-//! writer thread). `SINGULAR_STRICT_ALLOC=1` asserts zero for every run.
+//! writer thread). `SINGULAR_STRICT_ALLOC=1` asserts zero for every run. The dev profile
+//! builds rapier without its `debug_assertions` (root `Cargo.toml`): its debug-only
+//! consistency checks allocate every step, so `cargo test` counts what a release build does.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
