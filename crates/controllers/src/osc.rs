@@ -110,6 +110,25 @@ impl OscWorkspace {
     }
 }
 
+/// Gain of one eigenvalue `e` of Λ⁻¹ in Λ = V diag(gain) Vᵀ, by `law` (`e_max` the largest
+/// eigenvalue): `e / (e² + λ²)` damped, else `1/e` above the relative tolerance (`rel_tol` for
+/// the pseudo-inverse, 1e-12 for the Cholesky law's eigen fallback) and 0 below it.
+pub(crate) fn eigen_gain(law: LambdaInverse, e: f64, e_max: f64) -> f64 {
+    let tol = match law {
+        LambdaInverse::Damped { lambda_sq } => {
+            let d = e * e + lambda_sq;
+            return if e > 0.0 && d > 0.0 { e / d } else { 0.0 };
+        }
+        LambdaInverse::Pseudo { rel_tol } => rel_tol,
+        LambdaInverse::Cholesky => 1e-12,
+    };
+    if e > tol * e_max && e > 0.0 {
+        1.0 / e
+    } else {
+        0.0
+    }
+}
+
 /// Builds Λ (leading k×k of `ws.lambda`) from `ws.lambda_inv` by `law`.
 fn build_lambda(ws: &mut OscWorkspace, k: usize, law: LambdaInverse, info: &mut OscInfo) {
     let k = k.min(MAX_TASK);
@@ -141,35 +160,9 @@ fn build_lambda(ws: &mut OscWorkspace, k: usize, law: LambdaInverse, info: &mut 
     };
     info.e_min = if k > 0 { ws.eigenvalues[k - 1] } else { 0.0 };
     let mut rank = 0;
-    let gain = |e: f64| -> f64 {
-        match law {
-            LambdaInverse::Damped { lambda_sq } => {
-                let d = e * e + lambda_sq;
-                if e > 0.0 && d > 0.0 {
-                    e / d
-                } else {
-                    0.0
-                }
-            }
-            LambdaInverse::Pseudo { rel_tol } => {
-                if e > rel_tol * e_max && e > 0.0 {
-                    1.0 / e
-                } else {
-                    0.0
-                }
-            }
-            LambdaInverse::Cholesky => {
-                if e > 1e-12 * e_max && e > 0.0 {
-                    1.0 / e
-                } else {
-                    0.0
-                }
-            }
-        }
-    };
     let mut f = [0.0f64; 6];
     for i in 0..k {
-        f[i] = gain(ws.eigenvalues[i]);
+        f[i] = eigen_gain(law, ws.eigenvalues[i], e_max);
         if f[i] > 0.0 {
             rank += 1;
         }

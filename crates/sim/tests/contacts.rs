@@ -6,8 +6,8 @@ mod common;
 
 use std::collections::BTreeSet;
 
-use common::{load, NTU};
-use nalgebra::{DVector, Isometry3, Vector3};
+use common::{load, ntu_over_table, NTU};
+use nalgebra::{Isometry3, Vector3};
 use sim::{ContactBody, DynamicObject, Environment, Obstacle, RapierEnv, RapierOptions, Shape};
 
 #[test]
@@ -64,7 +64,7 @@ fn box_on_table_normal_force_equals_weight() {
 
 #[test]
 fn falling_arm_reports_contacts_by_link_name() {
-    let (src, model) = load(NTU);
+    let (_, model) = load(NTU);
     let options = RapierOptions {
         arm: sim::ArmOptions {
             joint_limits: true,
@@ -72,19 +72,8 @@ fn falling_arm_reports_contacts_by_link_name() {
         },
         ..Default::default()
     };
-    let mut env = RapierEnv::new(&src.robot, &model, &options).unwrap();
-    let table = env
-        .add_obstacle(&Obstacle::cuboid(
-            Vector3::new(1.0, 1.0, 0.05),
-            Isometry3::translation(0.0, 0.0, -0.35),
-        ))
-        .unwrap();
     // no torque: the arm falls from a raised pose onto the table (top at z = -0.3)
-    env.set_state(
-        &DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]),
-        &DVector::zeros(6),
-    )
-    .unwrap();
+    let (mut env, table) = ntu_over_table(&options);
     let mut touched = BTreeSet::new();
     let mut first = None;
     for k in 0..1500 {

@@ -3,18 +3,12 @@
 
 mod common;
 
-use common::{load, NTU};
-use nalgebra::{DVector, Isometry3, Vector3};
-use sim::{Contact, DynamicObject, Environment, Obstacle, RapierEnv, RapierOptions, Shape};
+use common::ntu_over_table;
+use nalgebra::{DVector, Isometry3};
+use sim::{Contact, DynamicObject, Environment, RapierOptions, Shape};
 
 fn run() -> (DVector<f64>, DVector<f64>, Vec<Contact>) {
-    let (src, model) = load(NTU);
-    let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
-    env.add_obstacle(&Obstacle::cuboid(
-        Vector3::new(1.0, 1.0, 0.05),
-        Isometry3::translation(0.0, 0.0, -0.35),
-    ))
-    .unwrap();
+    let (mut env, _) = ntu_over_table(&RapierOptions::default());
     env.add_dynamic_object(&DynamicObject::new(
         Shape::Cylinder {
             radius: 0.03,
@@ -23,11 +17,6 @@ fn run() -> (DVector<f64>, DVector<f64>, Vec<Contact>) {
         Isometry3::translation(-0.25, 0.3, -0.2),
         0.3,
     ))
-    .unwrap();
-    env.set_state(
-        &DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]),
-        &DVector::zeros(6),
-    )
     .unwrap();
     env.apply_torques(&[0.5, 0.0, 0.0, 0.2, 0.0, 0.0]).unwrap();
     for _ in 0..800 {

@@ -144,33 +144,13 @@ fn pseudo_lambda(
     info: &mut OscInfo,
 ) -> Matrix6<f64> {
     let e_max = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
-    let tol = match law {
-        LambdaInverse::Pseudo { rel_tol } => rel_tol,
-        _ => 1e-12,
-    };
     let mut f = Vector6::zeros();
     let mut rank = 0;
     let mut e_min = f64::INFINITY;
     for i in 0..6 {
         let e = eig.eigenvalues[i];
         e_min = e_min.min(e);
-        f[i] = match law {
-            LambdaInverse::Damped { lambda_sq } => {
-                let d = e * e + lambda_sq;
-                if e > 0.0 && d > 0.0 {
-                    e / d
-                } else {
-                    0.0
-                }
-            }
-            _ => {
-                if e > tol * e_max && e > 0.0 {
-                    1.0 / e
-                } else {
-                    0.0
-                }
-            }
-        };
+        f[i] = eigen_gain(law, e, e_max);
         if f[i] > 0.0 {
             rank += 1;
         }

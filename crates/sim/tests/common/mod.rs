@@ -1,5 +1,5 @@
 //! Shared fixtures for the sim tests: robots from `robots/`, a deterministic random source,
-//! and the model's energy.
+//! the model's energy, and the NTU arm falling onto a table.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -101,4 +101,24 @@ impl Energy {
 /// Relative error `|a − b| / max(|b|, floor)`.
 pub fn rel(a: &DVector<f64>, b: &DVector<f64>, floor: f64) -> f64 {
     (a - b).norm() / b.norm().max(floor)
+}
+
+/// The raised pose the NTU arm is released from in the falling-arm tests.
+pub const RAISED: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+
+/// The NTU arm in rapier, released without torque from [`RAISED`] above a table whose top is at
+/// z = −0.3: it falls onto the table. Returns the environment and the table.
+pub fn ntu_over_table(options: &sim::RapierOptions) -> (sim::RapierEnv, sim::ObstacleId) {
+    use sim::Environment;
+    let (src, model) = load(NTU);
+    let mut env = sim::RapierEnv::new(&src.robot, &model, options).unwrap();
+    let table = env
+        .add_obstacle(&sim::Obstacle::cuboid(
+            Vector3::new(1.0, 1.0, 0.05),
+            nalgebra::Isometry3::translation(0.0, 0.0, -0.35),
+        ))
+        .unwrap();
+    env.set_state(&DVector::from_row_slice(&RAISED), &DVector::zeros(6))
+        .unwrap();
+    (env, table)
 }
