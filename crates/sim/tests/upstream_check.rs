@@ -1,4 +1,5 @@
-//! Pins (opt-in, `--features rapier-upstream-check`): the patched rapier's multibody mass
+//! Pins (behind `--features rapier-upstream-check`, the README's second test command, run by
+//! CI): the patched rapier's multibody mass
 //! matrices (`vendor/rapier3d-f64`, `update_mass_matrix`) equal upstream rapier 0.36.1's,
 //! computed on a clone of the same multibody at every substep, to 1e-14 of the largest entry:
 //! on all four test robots released from random raised poses (the wrist whips at tens of
