@@ -79,8 +79,7 @@ fn bench(c: &mut Criterion) {
     let mut dy = kinematics::DynamicsData::new(&model);
     g.bench_function("dynamics (M, b, g, chol M)", |b| {
         b.iter(|| {
-            kinematics::mass_matrix(&model, &kin, &mut dy);
-            kinematics::coriolis_and_gravity(&model, &kin, &mut dy, black_box(&qd));
+            kinematics::dynamics_terms(&model, &kin, &mut dy, black_box(&qd));
             kinematics::cholesky_factor(&mut dy)
         })
     });

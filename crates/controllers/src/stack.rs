@@ -69,6 +69,8 @@ pub struct ControlStack<G: Trajectory = Goal> {
     controller: Box<dyn Controller>,
     goal: G,
     dt: f64,
+    /// The solution of a tick whose state had the wrong length (zero command, invalid input).
+    rejected: Solution,
 }
 
 impl ControlStack<Goal> {
@@ -111,7 +113,9 @@ impl<G: Trajectory> ControlStack<G> {
             controller.solution().command.len(),
             model.dof(),
         )?;
+        let rejected = Solution::new(model.dof(), controller.command_kind());
         Ok(ControlStack {
+            rejected,
             model: model.clone(),
             kin: KinematicsData::new(model),
             analysis: SingularityData::new(model, task),
@@ -125,10 +129,15 @@ impl<G: Trajectory> ControlStack<G> {
     /// One control tick, `(t, q, q̇) => Solution`: FK, J, J̇q̇, the singularity analysis and
     /// the controller step at the measured state. `q` and `q̇` have `dof` entries (model
     /// joint order); the returned command is a joint velocity or a joint torque (see
-    /// [`Solution::kind`]).
+    /// [`Solution::kind`]). A state of the wrong length is not ticked: the solution is then
+    /// a zero command with [`crate::Status::InvalidInput`], and the kinematics keep the last
+    /// good state.
     pub fn tick(&mut self, t: f64, q: &DVector<f64>, qd: &DVector<f64>) -> &Solution {
-        debug_assert_eq!(q.len(), self.model.dof(), "q has the wrong length");
-        debug_assert_eq!(qd.len(), self.model.dof(), "q̇ has the wrong length");
+        let n = self.model.dof();
+        if q.len() != n || qd.len() != n {
+            self.rejected.set_invalid();
+            return &self.rejected;
+        }
         update_kinematics(&self.model, &mut self.kin, q, qd);
         analyze(&self.model, &self.kin, &self.params, &mut self.analysis);
         self.step_controller(t)
@@ -159,7 +168,8 @@ impl<G: Trajectory> ControlStack<G> {
         )
     }
 
-    /// The last solution.
+    /// The controller's last solution (a tick rejected for its state's length leaves it as it
+    /// was).
     pub fn solution(&self) -> &Solution {
         self.controller.solution()
     }

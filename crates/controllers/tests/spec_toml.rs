@@ -1,7 +1,8 @@
 //! Pins the data side: every controller kind deserialises from a scenario TOML table
 //! (`kind = "…"`, serde defaults for every omitted field, unknown fields rejected), builds on
 //! the NTU arm, and invalid parameters fail at build time with an error naming the field;
-//! non-finite or mismatched inputs give `Status::InvalidInput`, never a panic.
+//! non-finite or mismatched inputs (a NaN state, another task's or a stale analysis, a state
+//! of the wrong length given to the stack) give `Status::InvalidInput`, never a panic.
 
 mod common;
 
@@ -179,6 +180,49 @@ fn bad_inputs_are_a_status_not_a_panic() {
             ctrl.step(&ctx).status,
             Status::InvalidInput,
             "{kind} with a stale analysis"
+        );
+    }
+}
+
+#[test]
+fn a_state_of_the_wrong_length_is_refused_by_the_stack() {
+    let model = ntu_ideal();
+    let q = qdeg(&[10.0, 50.0, 0.0, -60.0, 10.0, 0.0]);
+    let goal: GoalSpec = toml::from_str("kind = \"hold\"").unwrap();
+    for kind in ControllerSpec::KINDS {
+        let spec = ControllerSpec::default_for(kind).unwrap();
+        let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q, 1e-3).unwrap();
+        let good = stack.tick(0.0, &q, &DVector::zeros(6)).clone();
+        assert_ne!(good.status, Status::InvalidInput, "{kind} at a valid state");
+        let pose = stack.kinematics().world_from_tip;
+        for (qa, qda) in [
+            (DVector::zeros(5), DVector::zeros(6)),
+            (DVector::zeros(7), DVector::zeros(6)),
+            (q.clone(), DVector::zeros(5)),
+            (q.clone(), DVector::zeros(0)),
+        ] {
+            let sol = stack.tick(1e-3, &qa, &qda);
+            assert_eq!(
+                sol.status,
+                Status::InvalidInput,
+                "{kind}: q {} q̇ {}",
+                qa.len(),
+                qda.len()
+            );
+            assert_eq!(sol.command.len(), 6);
+            assert!(
+                sol.command.iter().all(|x| *x == 0.0),
+                "{kind}: a refused tick commands zero"
+            );
+            assert_eq!(sol.kind, good.kind);
+        }
+        // the kinematics keep the last good state, and the next good tick works
+        assert_eq!(stack.kinematics().world_from_tip, pose, "{kind}");
+        let again = stack.tick(2e-3, &q, &DVector::zeros(6));
+        assert_ne!(
+            again.status,
+            Status::InvalidInput,
+            "{kind} after a refused tick"
         );
     }
 }

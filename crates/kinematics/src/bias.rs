@@ -29,16 +29,19 @@ pub(crate) fn joint_motion(kin: &KinematicsData, i: usize) -> Motion {
 /// exactly (the classical acceleration of the tip point when q̈ = 0): with the spatial
 /// acceleration `A = Σ (V_i ×m s_i) q̇_i` at the world origin, `a_tip = A_lin + A_ang × p +
 /// ω × v_tip`. World frame, linear first. Prerequisite: [`crate::forward_kinematics`] (the
-/// Jacobian is not needed). Never allocates.
+/// Jacobian is not needed). Never allocates. Panics if `qd` does not have `model.dof()`
+/// entries.
 pub fn bias_acceleration(model: &RobotModel, kin: &mut KinematicsData, qd: &DVector<f64>) {
-    let n = model.dof().min(kin.dof());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
+    assert_eq!(qd.len(), n, "qd: expected {n} entries (the model's dof)");
     let mut v = Motion::default();
     let mut a = Motion::default();
     let last = kin.c.tip_body;
     let mut v_tip_body = Motion::default();
     let mut a_tip_body = Motion::default();
     for i in 0..n {
-        let qdi = qd.get(i).copied().unwrap_or(0.0);
+        let qdi = qd[i];
         kin.qd[i] = qdi;
         let s = joint_motion(kin, i);
         v = v.add(s.scale(qdi));

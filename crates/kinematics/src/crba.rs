@@ -9,7 +9,8 @@ use crate::{DynamicsData, KinematicsData};
 
 /// `(body poses) => inertia`: each body's spatial inertia about the world origin, world axes.
 pub(crate) fn world_inertias(model: &RobotModel, kin: &KinematicsData, dyn_: &mut DynamicsData) {
-    let n = model.dof().min(kin.dof());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     for i in 0..n {
         let r = kin.body_rot[i];
         let m = kin.c.mass[i];
@@ -31,7 +32,8 @@ pub(crate) fn world_inertias(model: &RobotModel, kin: &KinematicsData, dyn_: &mu
 /// `M_ij = s_iᵀ Ic_j s_j` for i ≤ j. O(n²). Prerequisite: [`crate::forward_kinematics`].
 /// Stored in `dyn_.mass_matrix` (n×n, symmetric). Never allocates.
 pub fn mass_matrix(model: &RobotModel, kin: &KinematicsData, dyn_: &mut DynamicsData) {
-    let n = model.dof().min(kin.dof());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     world_inertias(model, kin, dyn_);
     let mut acc = Inertia {
         mass: 0.0,

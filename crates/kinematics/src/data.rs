@@ -120,7 +120,8 @@ impl KinematicsData {
     }
 }
 
-/// Joint-space dynamics of one state: M, b, g and scratch for the Cholesky factor.
+/// Joint-space dynamics of one state: M, b, g, the Cholesky factor of M, and the per-body
+/// inertias and forces of the recursive passes.
 #[derive(Debug, Clone)]
 pub struct DynamicsData {
     /// Joint-space mass matrix M(q), n×n, symmetric positive definite.
@@ -137,9 +138,7 @@ pub struct DynamicsData {
     pub chol: DMatrix<f64>,
     pub(crate) inertia: Vec<Inertia>,
     pub(crate) composite: Vec<Inertia>,
-    pub(crate) acc: Vec<Motion>,
     pub(crate) force: Vec<crate::spatial::Force>,
-    pub(crate) scratch: DVector<f64>,
 }
 
 impl DynamicsData {
@@ -155,9 +154,7 @@ impl DynamicsData {
             chol: DMatrix::zeros(n, n),
             inertia: vec![Inertia::default(); n],
             composite: vec![Inertia::default(); n],
-            acc: vec![Motion::default(); n],
             force: vec![Default::default(); n],
-            scratch: DVector::zeros(n),
         }
     }
 }

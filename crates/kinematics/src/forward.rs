@@ -47,15 +47,20 @@ fn rotate_about(r: &Matrix3<f64>, kind: u8, axis: &Vector3<f64>, angle: f64) -> 
 
 /// `(q) => (body_rot, body_pos, axis_world, world_from_tip)`.
 ///
-/// Updates the position stage of `kin` for joint positions `q` (dim `model.dof()`). Entries of
-/// `q` beyond the model's dof are ignored; missing entries are taken as 0. Never allocates.
+/// Updates the position stage of `kin` for joint positions `q` (model joint order). Never
+/// allocates.
+///
+/// # Panics
+/// If `q` does not have `model.dof()` entries (a wrong-size state must not become a pose).
 pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVector<f64>) {
-    let n = model.dof().min(kin.dof());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
+    assert_eq!(q.len(), n, "q: expected {n} entries (the model's dof)");
     let c = &kin.c;
     let mut rot = Matrix3::identity();
     let mut pos = Vector3::zeros();
     for i in 0..n {
-        let qi = q.get(i).copied().unwrap_or(0.0);
+        let qi = q[i];
         kin.q[i] = qi;
         let joint_pos = pos + rot * c.tree_pos[i];
         let joint_rot = rot * c.tree_rot[i];

@@ -28,7 +28,8 @@ pub fn cholesky_in_place(
     a: &DMatrix<f64>,
     l: &mut DMatrix<f64>,
 ) -> Result<(), NotPositiveDefinite> {
-    let n = a.nrows().min(l.nrows());
+    let n = a.nrows();
+    debug_assert_eq!(l.shape(), a.shape(), "factor buffer has the wrong shape");
     for j in 0..n {
         let mut d = a[(j, j)];
         for k in 0..j {
@@ -55,7 +56,8 @@ pub fn cholesky_in_place(
 
 /// Solves `L Lᵀ x = x` in place with the factor from [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut DVector<f64>) {
-    let n = l.nrows().min(x.len());
+    let n = l.nrows();
+    debug_assert_eq!(x.len(), n, "right-hand side has the wrong length");
     for i in 0..n {
         let mut s = x[i];
         for k in 0..i {
@@ -73,7 +75,8 @@ pub fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut DVector<f64>) {
 }
 
 /// `(q, q̇, τ) => qdd`: forward dynamics q̈ = M⁻¹(τ − b − g). Runs CRBA, both RNEA passes and the
-/// Cholesky solve. Prerequisite: [`crate::forward_kinematics`]. Stored in `dyn_.qdd`.
+/// Cholesky solve. Prerequisite: [`crate::forward_kinematics`]. Stored in `dyn_.qdd`. Panics
+/// if `tau` does not have `model.dof()` entries.
 pub fn forward_dynamics(
     model: &RobotModel,
     kin: &KinematicsData,
@@ -81,12 +84,12 @@ pub fn forward_dynamics(
     qd: &DVector<f64>,
     tau: &DVector<f64>,
 ) -> Result<(), NotPositiveDefinite> {
-    crate::mass_matrix(model, kin, dyn_);
-    crate::coriolis_and_gravity(model, kin, dyn_, qd);
+    crate::dynamics_terms(model, kin, dyn_, qd);
     cholesky_factor(dyn_)?;
     let n = dyn_.qdd.len();
+    assert_eq!(tau.len(), n, "tau: expected {n} entries (the model's dof)");
     for i in 0..n {
-        dyn_.qdd[i] = tau.get(i).copied().unwrap_or(0.0) - dyn_.coriolis[i] - dyn_.gravity[i];
+        dyn_.qdd[i] = tau[i] - dyn_.coriolis[i] - dyn_.gravity[i];
     }
     cholesky_solve_in_place(&dyn_.chol, &mut dyn_.qdd);
     Ok(())

@@ -22,7 +22,8 @@ fn fill_point_jacobian(
     body: Option<usize>,
     p: &Vector3<f64>,
 ) {
-    let n = model.dof().min(kin.dof());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     for i in 0..n {
         let moves = body.is_some_and(|b| i <= b);
         let z = kin.axis_world[i];
@@ -45,7 +46,8 @@ fn fill_point_jacobian(
 
 /// `(body_pos, axis_world) => out`: the geometric Jacobian (world frame, linear first) of a
 /// point fixed on `link`, given in the link's frame. `out` must be 6×n; it is written in place.
-/// Prerequisite: [`crate::forward_kinematics`].
+/// Prerequisite: [`crate::forward_kinematics`]. Panics if `out` does not have `model.dof()`
+/// columns.
 pub fn point_jacobian(
     model: &RobotModel,
     kin: &KinematicsData,
@@ -55,7 +57,13 @@ pub fn point_jacobian(
 ) {
     let body = model.link(link).body.map(|b| b.index());
     let p = crate::point_in_world(model, kin, link, point_in_link);
-    let n = model.dof().min(kin.dof()).min(out.ncols());
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
+    assert_eq!(
+        out.ncols(),
+        n,
+        "out: expected {n} columns (the model's dof)"
+    );
     for i in 0..n {
         let moves = body.is_some_and(|b| i <= b);
         let z = kin.axis_world[i];

@@ -10,7 +10,8 @@
 //! 1. [`forward_kinematics`] `(q) => (poses, axes, world_from_tip)`
 //! 2. [`tip_jacobian`] `(poses) => J`
 //! 3. [`bias_acceleration`] `(q̇) => (J q̇, J̇ q̇)`
-//! 4. [`mass_matrix`] `(poses) => M`; [`coriolis_and_gravity`] `(q̇) => (b, g)`
+//! 4. [`mass_matrix`] `(poses) => M`; [`coriolis_and_gravity`] `(q̇) => (b, g)`; both at once
+//!    with the body inertias computed once, [`dynamics_terms`] `(q̇) => (M, b, g)`
 //!
 //! ```
 //! use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
@@ -45,5 +46,5 @@ pub use forward_dynamics::{
 pub use inverse::{solve_ik, solve_ik_multistart};
 pub use jacobian::{point_jacobian, tip_jacobian};
 pub use jacobian_derivative::{jacobian_derivative, jacobian_directional, jacobian_partial};
-pub use rnea::{coriolis_and_gravity, rnea};
+pub use rnea::{coriolis_and_gravity, dynamics_terms, rnea};
 pub use spatial::{Twist, Wrench};

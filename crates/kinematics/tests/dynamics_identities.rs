@@ -1,6 +1,7 @@
 //! Pins joint-space dynamics by identities: M symmetric positive definite and equal to the
 //! link-by-link kinetic energy, g = ∇V, RNEA = M q̈ + b + g, q̇ᵀ(Ṁ − 2C)q̇ = 0, and forward
-//! dynamics inverting RNEA.
+//! dynamics inverting RNEA; the shortcut passes for b, g and (M, b, g) equal to the general
+//! RNEA and CRBA.
 
 mod common;
 use common::*;
@@ -208,5 +209,42 @@ fn rk4_free_swing_conserves_energy() {
             "{name}: energy drift {} over 1 s",
             e1 - e0
         );
+    }
+}
+
+#[test]
+fn the_shortcut_passes_equal_the_general_rnea() {
+    // coriolis_and_gravity leaves out the terms that are exactly zero, and dynamics_terms shares
+    // the world inertias: the numbers must be the general algorithm's (== ignores a zero's sign)
+    for (name, model) in all_robots() {
+        let mut rng = Rng(71);
+        let n = model.dof();
+        let mut kin = KinematicsData::new(&model);
+        let (mut one, mut two) = (DynamicsData::new(&model), DynamicsData::new(&model));
+        for _ in 0..20 {
+            let q = rng.q(&model);
+            let qd = rng.vec(n, 2.0);
+            forward_kinematics(&model, &mut kin, &q);
+            dynamics_terms(&model, &kin, &mut one, &qd);
+            mass_matrix(&model, &kin, &mut two);
+            assert_eq!(one.mass_matrix, two.mass_matrix, "{name}: M");
+            rnea(&model, &kin, &mut two, &qd, &DVector::zeros(n), false);
+            assert_eq!(one.coriolis, two.tau, "{name}: b");
+            rnea(
+                &model,
+                &kin,
+                &mut two,
+                &DVector::zeros(n),
+                &DVector::zeros(n),
+                true,
+            );
+            assert_eq!(one.gravity, two.tau, "{name}: g");
+            coriolis_and_gravity(&model, &kin, &mut two, &qd);
+            assert_eq!(
+                (&one.coriolis, &one.gravity),
+                (&two.coriolis, &two.gravity),
+                "{name}"
+            );
+        }
     }
 }

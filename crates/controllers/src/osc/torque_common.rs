@@ -78,8 +78,7 @@ impl TorqueCommon {
             self.sol.set_invalid();
             return None;
         }
-        kinematics::mass_matrix(ctx.model, ctx.kin, &mut self.dynamics);
-        kinematics::coriolis_and_gravity(ctx.model, ctx.kin, &mut self.dynamics, &ctx.kin.qd);
+        kinematics::dynamics_terms(ctx.model, ctx.kin, &mut self.dynamics, &ctx.kin.qd);
         if kinematics::cholesky_factor(&mut self.dynamics).is_err() {
             self.sol.set_invalid();
             return None;
