@@ -2,6 +2,10 @@
 //! buffers, plus the joint-space products the controllers need.
 //!
 //! Every function works on the leading k×k (or m×n) block and never indexes outside it.
+//!
+//! The Cholesky factorisations are written out rather than taken from nalgebra: its
+//! `Cholesky` (fixed-size or not) measured 9–37 % slower on the 6×6 DLS core and 100 ns slower
+//! on M (`bench/README.md`, "The dynamics terms of a torque tick"); neither allocates.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
