@@ -3,9 +3,12 @@
 //!
 //! Every function works on the leading k×k (or m×n) block and never indexes outside it.
 //!
-//! The Cholesky factorisations are written out rather than taken from nalgebra: its
-//! `Cholesky` (fixed-size or not) measured 9–37 % slower on the 6×6 DLS core and 100 ns slower
-//! on M (`bench/README.md`, "The dynamics terms of a torque tick"); neither allocates.
+//! The Cholesky factorisation is the workspace's one kernel, [`kinematics::cholesky_lower`],
+//! which also factorises M. The exception is [`damped_solve6`], the constant-damping DLS hot
+//! path, which fuses `J Jᵀ + λ² I`, its factor and both solves on stack arrays (measured
+//! faster; its rounding is pinned by the recordings). Neither is nalgebra's `Cholesky`, which
+//! measured 9–37 % slower on the 6×6 DLS core and 100 ns slower on M (`bench/README.md`, "The
+//! dynamics terms of a torque tick").
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
@@ -29,50 +32,17 @@ pub fn jjt(j: &DMatrix<f64>, out: &mut Matrix6<f64>) {
 }
 
 /// `A => L` in place: Cholesky `A = L Lᵀ` of the leading k×k block (lower triangle written, upper
-/// zeroed). Returns false when A is not positive definite (A is then garbage).
+/// zeroed) by the workspace's one kernel, [`kinematics::cholesky_lower`]. Returns false when A
+/// is not positive definite (A is then garbage).
 pub fn cholesky(a: &mut Matrix6<f64>, k: usize) -> bool {
-    let k = k.min(MAX_TASK);
-    for j in 0..k {
-        let mut d = a[(j, j)];
-        for p in 0..j {
-            d -= a[(j, p)] * a[(j, p)];
-        }
-        if !(d > 0.0) || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in (j + 1)..k {
-            let mut s = a[(i, j)];
-            for p in 0..j {
-                s -= a[(i, p)] * a[(j, p)];
-            }
-            a[(i, j)] = s / d;
-        }
-        for i in 0..j {
-            a[(i, j)] = 0.0;
-        }
-    }
-    true
+    debug_assert!(k <= MAX_TASK, "at most 6 task rows");
+    kinematics::cholesky_lower(a, k).is_ok()
 }
 
 /// Solves `L Lᵀ x = b` in place (leading k entries) with the factor of [`cholesky`].
 pub fn cholesky_solve(l: &Matrix6<f64>, k: usize, b: &mut Vector6<f64>) {
-    let k = k.min(MAX_TASK);
-    for i in 0..k {
-        let mut s = b[i];
-        for p in 0..i {
-            s -= l[(i, p)] * b[p];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..k).rev() {
-        let mut s = b[i];
-        for p in (i + 1)..k {
-            s -= l[(p, i)] * b[p];
-        }
-        b[i] = s / l[(i, i)];
-    }
+    debug_assert!(k <= MAX_TASK, "at most 6 task rows");
+    kinematics::cholesky_solve_lower(l, k, b);
 }
 
 /// `(A sym.) => (vals, vecs)`: eigen-decomposition of the leading k×k block by cyclic Jacobi:

@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod bias;
+mod cholesky;
 mod crba;
 mod data;
 mod forward;
@@ -36,13 +37,14 @@ mod rnea;
 mod spatial;
 
 pub use bias::{bias_acceleration, update_kinematics};
+pub use cholesky::{
+    cholesky_factor, cholesky_in_place, cholesky_lower, cholesky_solve_in_place,
+    cholesky_solve_lower, NotPositiveDefinite,
+};
 pub use crba::mass_matrix;
 pub use data::{DynamicsData, KinematicsData};
 pub use forward::{forward_kinematics, point_in_world, world_from_body, world_from_link};
-pub use forward_dynamics::{
-    cholesky_factor, cholesky_in_place, cholesky_solve_in_place, forward_dynamics,
-    NotPositiveDefinite,
-};
+pub use forward_dynamics::forward_dynamics;
 pub use inverse::{solve_ik, solve_ik_multistart};
 pub use jacobian::{point_jacobian, tip_jacobian};
 pub use jacobian_derivative::{jacobian_derivative, jacobian_directional, jacobian_partial};
