@@ -3,12 +3,13 @@
 //!
 //! Every function works on the leading k×k (or m×n) block and never indexes outside it.
 //!
-//! The Cholesky factorisation is the workspace's one kernel, [`kinematics::cholesky_lower`],
-//! which also factorises M. The exception is [`damped_solve6`], the constant-damping DLS hot
-//! path, which fuses `J Jᵀ + λ² I`, its factor and both solves on stack arrays (measured
-//! faster; its rounding is pinned by the recordings). Neither is nalgebra's `Cholesky`, which
-//! measured 9–37 % slower on the 6×6 DLS core and 100 ns slower on M (`bench/README.md`, "The
-//! dynamics terms of a torque tick").
+//! Which Cholesky runs where: the reduced (k < 6) task blocks here use the workspace's
+//! hand-written kernel, [`kinematics::cholesky_lower`], which also factorises M; the OSC's 6×6
+//! path (`osc/solve6.rs`) uses nalgebra's fixed-size `Cholesky` and `SymmetricEigen` on stack
+//! matrices; and [`damped_solve6`], the constant-damping DLS hot path, fuses `J Jᵀ + λ² I`, its
+//! factor and both solves on stack arrays. nalgebra's `Cholesky` measured 9–37 % slower than
+//! that fused kernel and 100 ns slower on M (`bench/README.md`, "The dynamics terms of a torque
+//! tick"), so those two stay hand-written. None of them allocates.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 

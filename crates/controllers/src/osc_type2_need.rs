@@ -100,6 +100,10 @@ pub(crate) fn project_reach(
 #[derive(Debug, Clone)]
 pub(crate) struct NeedState {
     j_h: DMatrix<f64>,
+    /// Per joint, this tick: the velocity share `s q̇_max,j` (0: no velocity limit) and the
+    /// torque available `max(s (τ_max,j − |b_j + g_j|), 0.05 τ_max,j)` (NaN: no torque limit).
+    qd_avail: Vec<f64>,
+    tau_avail: Vec<f64>,
     fold: FoldRateWorkspace,
     /// The status hysteresis: a direction counts as collapsed below `σ̃/h < 0.5`, and stops
     /// counting above 0.6.
@@ -112,6 +116,8 @@ impl NeedState {
     pub fn new(m: usize, n: usize, rotational: Vec<bool>) -> Self {
         NeedState {
             j_h: DMatrix::zeros(m, n),
+            qd_avail: vec![0.0; n],
+            tau_avail: vec![f64::NAN; n],
             fold: FoldRateWorkspace::new(rotational),
             collapsed: false,
             folding: false,
@@ -206,31 +212,47 @@ pub(crate) fn need_step(
     let m_data = dyn_.mass_matrix.as_slice();
     let m_col = |j: usize| &m_data[j * n..(j + 1) * n];
     debug_assert!(dyn_.mass_matrix.nrows() == n && svd.v.nrows() == n);
+    debug_assert!(st.qd_avail.len() == n && st.tau_avail.len() == n && svd.u.nrows() == m);
+    // what each joint allows, once per tick (it does not depend on the direction)
+    for j in 0..n {
+        let qd_max = share * common.limits.velocity[j];
+        st.qd_avail[j] = if qd_max.is_finite() && qd_max > 0.0 {
+            qd_max
+        } else {
+            0.0
+        };
+        let effort = common.limits.effort[j];
+        st.tau_avail[j] = if effort.is_finite() {
+            (share * (effort - common.bias[j].abs())).max(0.05 * effort)
+        } else {
+            f64::NAN
+        };
+    }
+    let (u_data, v_data) = (svd.u.as_slice(), svd.v.as_slice());
     for (i, hi) in h.iter_mut().enumerate().take(k) {
         let sigma = svd.sigma[i];
-        let v_col = &svd.v.as_slice()[i * n..(i + 1) * n];
+        let u_col = &u_data[i * m..(i + 1) * m];
+        let v_col = &v_data[i * n..(i + 1) * n];
         let (mut dem_v, mut dem_a) = (0.0, 0.0);
-        for row in 0..m {
-            let u = svd.u[(row, i)];
+        for (row, u) in u_col.iter().enumerate() {
             dem_v += u * xr[row];
             dem_a += u * a[row];
         }
         let mut need = 0.0f64;
-        for j in 0..n {
-            let vj = svd.v[(j, i)].abs();
-            let qd_max = share * common.limits.velocity[j];
-            if qd_max.is_finite() && qd_max > 0.0 {
+        for (j, v_ji) in v_col.iter().enumerate() {
+            let vj = v_ji.abs();
+            let qd_max = st.qd_avail[j];
+            if qd_max > 0.0 {
                 need = need.max(dem_v.abs() * vj / qd_max);
             }
-            // (M ṽ_i)_j, summed over k in order; M is stored symmetric (CRBA writes both
-            // halves), so its column j is row j, read contiguously
-            let mut mv = 0.0;
-            for (m_kj, v_ki) in m_col(j).iter().zip(v_col) {
-                mv += m_kj * v_ki;
-            }
-            let avail = share * (common.limits.effort[j] - common.bias[j].abs());
-            if common.limits.effort[j].is_finite() {
-                let avail = avail.max(0.05 * common.limits.effort[j]);
+            let avail = st.tau_avail[j];
+            if !avail.is_nan() {
+                // (M ṽ_i)_j, summed over k in order; M is stored symmetric (CRBA writes both
+                // halves), so its column j is row j, read contiguously
+                let mut mv = 0.0;
+                for (m_kj, v_ki) in m_col(j).iter().zip(v_col) {
+                    mv += m_kj * v_ki;
+                }
                 need = need.max(dem_a.abs() * mv.abs() / avail);
             }
         }
@@ -289,7 +311,6 @@ pub(crate) fn need_step(
     // columns: J̃_h, ũ and ṽ are column-major)
     st.j_h.fill(0.0);
     debug_assert!(st.j_h.nrows() == m && st.j_h.ncols() == n && svd.u.nrows() == m);
-    let (u_data, v_data) = (svd.u.as_slice(), svd.v.as_slice());
     for (i, hi) in h.iter().enumerate().take(k) {
         let mut uh = [0.0f64; 6];
         for (o, u) in uh.iter_mut().zip(&u_data[i * m..(i + 1) * m]) {

@@ -1,9 +1,10 @@
-//! Cholesky factorisation `A = L Lᵀ` and its solve: one kernel, written once for any square
-//! storage (`IndexMut<(usize, usize)>`), used for the joint-space M here and for the task-space
-//! matrices of the controllers (leading k×k blocks of 6×6 buffers).
+//! Cholesky factorisation `A = L Lᵀ` and its solve: one hand-written kernel for any square
+//! storage (`IndexMut<(usize, usize)>`), used for the joint-space M here and for the reduced
+//! task-space blocks of the controllers (leading k×k blocks of 6×6 buffers; their 6×6 OSC path
+//! uses nalgebra's fixed-size `Cholesky`).
 //!
-//! Written out rather than taken from nalgebra: its `Cholesky` measured 9–37 % slower on a 6×6
-//! and 100 ns slower on M (`bench/README.md`, "The dynamics terms of a torque tick"). Neither
+//! Written out rather than taken from nalgebra: `Cholesky::new_unchecked` on M's reused buffer
+//! measured 100 ns slower (`bench/README.md`, "The dynamics terms of a torque tick"). Neither
 //! allocates.
 
 use std::ops::{Index, IndexMut};
