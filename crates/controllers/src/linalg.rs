@@ -33,8 +33,8 @@ pub fn jjt(j: &DMatrix<f64>, out: &mut Matrix6<f64>) {
 }
 
 /// `A => L` in place: Cholesky `A = L Lᵀ` of the leading k×k block (lower triangle written, upper
-/// zeroed) by the workspace's one kernel, [`kinematics::cholesky_lower`]. Returns false when A
-/// is not positive definite (A is then garbage).
+/// zeroed) by the hand-written kernel shared with M, [`kinematics::cholesky_lower`]. Returns
+/// false when A is not positive definite (A is then garbage).
 pub fn cholesky(a: &mut Matrix6<f64>, k: usize) -> bool {
     debug_assert!(k <= MAX_TASK, "at most 6 task rows");
     kinematics::cholesky_lower(a, k).is_ok()

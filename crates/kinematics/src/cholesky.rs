@@ -26,6 +26,8 @@ impl std::fmt::Display for NotPositiveDefinite {
     }
 }
 
+impl std::error::Error for NotPositiveDefinite {}
+
 /// `(mass_matrix) => chol`: lower-triangular L with M = L Lᵀ, written into `dyn_.chol`.
 pub fn cholesky_factor(dyn_: &mut DynamicsData) -> Result<(), NotPositiveDefinite> {
     cholesky_in_place(&dyn_.mass_matrix, &mut dyn_.chol)
@@ -102,8 +104,6 @@ pub fn cholesky_solve_in_place(l: &DMatrix<f64>, x: &mut DVector<f64>) {
     debug_assert_eq!(x.len(), l.nrows(), "right-hand side has the wrong length");
     cholesky_solve_lower(l, l.nrows(), x);
 }
-
-impl std::error::Error for NotPositiveDefinite {}
 
 #[cfg(test)]
 mod tests {

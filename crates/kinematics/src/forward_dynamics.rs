@@ -16,10 +16,10 @@ pub fn forward_dynamics(
     qd: &DVector<f64>,
     tau: &DVector<f64>,
 ) -> Result<(), NotPositiveDefinite> {
+    let n = model.dof();
+    assert_eq!(tau.len(), n, "tau: expected {n} entries (the model's dof)");
     crate::dynamics_terms(model, kin, dyn_, qd);
     cholesky_factor(dyn_)?;
-    let n = dyn_.qdd.len();
-    assert_eq!(tau.len(), n, "tau: expected {n} entries (the model's dof)");
     for i in 0..n {
         dyn_.qdd[i] = tau[i] - dyn_.coriolis[i] - dyn_.gravity[i];
     }

@@ -54,7 +54,8 @@ pub fn rnea(
 /// `(body poses, q̇) => (coriolis, gravity)`: b(q, q̇) and g(q) by two RNEA passes, each
 /// without the terms that are exactly zero in it (q̈ = 0 and no gravity for b; q̇ = q̈ = 0 for
 /// g), on one computation of the bodies' world inertias. Equal to [`rnea`]`(q̇, 0, false)` and
-/// `rnea(0, 0, true)` (`==` on every entry: only the sign of a zero can differ). Prerequisite: [`crate::forward_kinematics`]. Never allocates. Panics if `qd` does not have
+/// `rnea(0, 0, true)` (`==` on every entry: only the sign of a zero can differ).
+/// Prerequisite: [`crate::forward_kinematics`]. Never allocates. Panics if `qd` does not have
 /// `model.dof()` entries.
 pub fn coriolis_and_gravity(
     model: &RobotModel,
