@@ -13,7 +13,7 @@ use sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOpti
 
 /// A generic raised pose: released, the light wrist whips at 20–50 rad/s.
 fn raised() -> DVector<f64> {
-    DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6])
+    DVector::from_row_slice(&common::RAISED)
 }
 
 /// The stable hanging pose, found by letting the damped ideal engine settle.

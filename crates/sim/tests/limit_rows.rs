@@ -11,7 +11,7 @@ use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, Kinemat
 use nalgebra::DVector;
 use sim::{Environment, RapierEnv, RapierOptions};
 
-const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+const Q0: [f64; 6] = common::RAISED;
 /// Joint 4 of the NTU arm: limits [−2.618, 0] rad.
 const J4: usize = 3;
 

@@ -47,7 +47,7 @@ fn rotated_inertial_origin_is_honoured() {
     let src = robot_model::UrdfSource::from_str(&text, "yawed").unwrap();
     let model = src.compile(&Default::default()).unwrap();
     let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
-    let q = DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]);
+    let q = DVector::from_row_slice(&common::RAISED);
     env.set_state(&q, &DVector::zeros(6)).unwrap();
     let mut m = DMatrix::zeros(0, 0);
     env.mass_matrix(&mut m).unwrap();

@@ -27,7 +27,7 @@ use sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOpti
 
 const KP: [f64; 6] = [60.0, 60.0, 30.0, 30.0, 4.0, 4.0];
 const KD: [f64; 6] = [4.0, 4.0, 2.0, 2.0, 0.1, 0.1];
-const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
+const Q0: [f64; 6] = common::RAISED;
 
 struct Pd {
     kin: KinematicsData,

@@ -66,7 +66,7 @@ fn bad_inputs_are_errors_not_panics() {
 #[test]
 fn velocity_commands_track() {
     let cmd = [0.5, -0.3, 0.2, -0.4, 0.6, -0.1];
-    let q0 = DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]);
+    let q0 = DVector::from_row_slice(&common::RAISED);
     let run = |env: &mut dyn Environment| {
         env.set_state(&q0, &DVector::zeros(6)).unwrap();
         let a = env.apply_velocities(&cmd).unwrap();
@@ -106,7 +106,7 @@ fn velocity_commands_track() {
 fn a_non_finite_state_is_reported_and_rolled_back() {
     let (src, model) = load(NTU);
     let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
-    let q0 = DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]);
+    let q0 = DVector::from_row_slice(&common::RAISED);
     env.set_state(&q0, &DVector::zeros(6)).unwrap();
     env.step().unwrap();
     let (mut q1, mut qd1) = (DVector::zeros(0), DVector::zeros(0));

@@ -67,7 +67,7 @@ fn gravity_compensation_holds_the_arm() {
     let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
     let mut kin = KinematicsData::new(&model);
     let mut dy = DynamicsData::new(&model);
-    let q0 = DVector::from_vec(vec![0.3, -0.5, 0.4, -1.0, -0.7, 0.6]);
+    let q0 = DVector::from_row_slice(&common::RAISED);
     let zero = DVector::zeros(n);
     env.set_state(&q0, &zero).unwrap();
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
