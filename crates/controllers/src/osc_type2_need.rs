@@ -249,10 +249,7 @@ pub(crate) fn need_step(
             if !avail.is_nan() {
                 // (M ṽ_i)_j, summed over k in order; M is stored symmetric (CRBA writes both
                 // halves), so its column j is row j, read contiguously
-                let mut mv = 0.0;
-                for (m_kj, v_ki) in m_col(j).iter().zip(v_col) {
-                    mv += m_kj * v_ki;
-                }
+                let mv = dot_in_order(m_col(j), v_col);
                 need = need.max(dem_a.abs() * mv.abs() / avail);
             }
         }
@@ -316,14 +313,19 @@ pub(crate) fn need_step(
         for (o, u) in uh.iter_mut().zip(&u_data[i * m..(i + 1) * m]) {
             *o = u * hi;
         }
-        for (jh_col, v) in st
-            .j_h
-            .as_mut_slice()
-            .chunks_exact_mut(m)
-            .zip(&v_data[i * n..(i + 1) * n])
-        {
-            for (o, uh) in jh_col.iter_mut().zip(&uh) {
-                *o += uh * v;
+        let v_col = &v_data[i * n..(i + 1) * n];
+        if m == 6 {
+            // the full task: six rows a column, unrolled (the same products and sums)
+            for (jh_col, v) in st.j_h.as_mut_slice().chunks_exact_mut(6).zip(v_col) {
+                for (o, uh) in jh_col.iter_mut().zip(&uh) {
+                    *o += uh * v;
+                }
+            }
+        } else {
+            for (jh_col, v) in st.j_h.as_mut_slice().chunks_exact_mut(m).zip(v_col) {
+                for (o, uh) in jh_col.iter_mut().zip(&uh) {
+                    *o += uh * v;
+                }
             }
         }
     }
@@ -360,4 +362,22 @@ pub(crate) fn need_step(
     d.task_rank = info.rank;
     d.phi = min_ratio;
     d.filter = min_ratio;
+}
+
+/// `Σ_k a_k b_k`, summed in k order; unrolled for six entries (the six-joint arms), with the
+/// same products and sums either way.
+#[inline]
+fn dot_in_order(a: &[f64], b: &[f64]) -> f64 {
+    if let (Ok(a6), Ok(b6)) = (<&[f64; 6]>::try_from(a), <&[f64; 6]>::try_from(b)) {
+        let mut s = 0.0;
+        for k in 0..6 {
+            s += a6[k] * b6[k];
+        }
+        return s;
+    }
+    let mut s = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        s += x * y;
+    }
+    s
 }
