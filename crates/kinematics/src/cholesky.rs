@@ -40,6 +40,14 @@ pub fn cholesky_in_place(
     l: &mut DMatrix<f64>,
 ) -> Result<(), NotPositiveDefinite> {
     debug_assert_eq!(l.shape(), a.shape(), "factor buffer has the wrong shape");
+    if a.shape() == (6, 6) && l.shape() == (6, 6) {
+        // six joints: the same kernel on a stack copy, where the indexing is fixed-size (the
+        // same operations in the same order, so the same bits)
+        let mut m6 = nalgebra::Matrix6::<f64>::from_column_slice(a.as_slice());
+        let res = cholesky_lower(&mut m6, 6);
+        l.copy_from_slice(m6.as_slice());
+        return res;
+    }
     l.copy_from(a);
     cholesky_lower(l, a.nrows())
 }
@@ -48,6 +56,7 @@ pub fn cholesky_in_place(
 /// included) overwritten by L and the strict upper triangle zeroed. Reads only the lower
 /// triangle of A. The error names the first pivot that is not positive and finite (the block
 /// is then partly overwritten).
+#[inline]
 pub fn cholesky_lower<M>(a: &mut M, n: usize) -> Result<(), NotPositiveDefinite>
 where
     M: IndexMut<(usize, usize), Output = f64> + ?Sized,
@@ -123,10 +132,19 @@ mod tests {
             let dyn_a = DMatrix::from_fn(k, k, |i, j| a[(i, j)]);
             let mut l = DMatrix::zeros(k, k);
             cholesky_in_place(&dyn_a, &mut l).unwrap();
+            // and the kernel run on the dynamic matrix itself (`cholesky_in_place` takes a
+            // stack copy for 6×6)
+            let mut l_dyn = dyn_a.clone();
+            cholesky_lower(&mut l_dyn, k).unwrap();
             for i in 0..k {
                 for j in 0..k {
                     assert_eq!(
                         blk[(i, j)].to_bits(),
+                        l[(i, j)].to_bits(),
+                        "k {k} ({i}, {j})"
+                    );
+                    assert_eq!(
+                        l_dyn[(i, j)].to_bits(),
                         l[(i, j)].to_bits(),
                         "k {k} ({i}, {j})"
                     );
