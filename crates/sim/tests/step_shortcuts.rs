@@ -2,7 +2,8 @@
 //! agrees with parry's support-map box to rounding (and other shapes keep parry's box), and the
 //! skipped step-start forward kinematics gives bit-identical steps to running it, including
 //! after the joint coordinates, the root pose or a link's centre of mass were edited between
-//! steps without a forward-kinematics call.
+//! steps without a forward-kinematics call, and on a free-floating chain with a prismatic joint
+//! in a plain rapier world.
 
 mod common;
 
@@ -194,4 +195,87 @@ fn skipping_the_step_start_forward_kinematics_changes_no_bit() {
             "{what:?}: the edit had no effect"
         );
     }
+}
+
+/// A free-floating chain in a plain rapier world (no `RapierEnv`): a dynamic root box, a
+/// revolute and a prismatic link, thrown spinning onto a floor. Returns the world and the
+/// multibody joint handle of the last link.
+fn floating_chain() -> (
+    sim::rapier::prelude::PhysicsWorld,
+    sim::rapier::prelude::MultibodyJointHandle,
+    Vec<sim::rapier::prelude::RigidBodyHandle>,
+) {
+    use sim::rapier::prelude::{
+        PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder,
+    };
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = 1e-3;
+    world.insert(
+        RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.5)),
+        ColliderBuilder::cuboid(3.0, 3.0, 0.05),
+    );
+    let (root, _) = world.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(0.0, 0.0, 0.2))
+            .angvel(Vector::new(0.5, -1.5, 2.0))
+            .linvel(Vector::new(0.3, 0.0, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.05, 0.05),
+    );
+    let (link1, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.2, 0.0, 0.2)),
+        ColliderBuilder::cylinder(0.08, 0.02),
+    );
+    let (link2, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.4, 0.0, 0.2)),
+        ColliderBuilder::ball(0.03),
+    );
+    let revolute = RevoluteJointBuilder::new(Vector::Y)
+        .local_anchor1(Vector::new(0.1, 0.0, 0.0))
+        .local_anchor2(Vector::new(-0.1, 0.0, 0.0));
+    let prismatic = PrismaticJointBuilder::new(Vector::X)
+        .local_anchor1(Vector::new(0.1, 0.0, 0.0))
+        .local_anchor2(Vector::new(-0.1, 0.0, 0.0))
+        .limits([-0.05, 0.05]);
+    world
+        .multibody_joints
+        .insert(root, link1, revolute, true)
+        .unwrap();
+    let last = world
+        .multibody_joints
+        .insert(link1, link2, prismatic, true)
+        .unwrap();
+    (world, last, vec![root, link1, link2])
+}
+
+#[test]
+fn a_floating_chain_with_a_prismatic_joint_steps_bit_identically() {
+    let (mut skipped, _, bodies) = floating_chain();
+    let (mut forced, h, _) = floating_chain();
+    for k in 0..800 {
+        {
+            let (mb, _) = forced.multibody_joints.get_mut(h).unwrap();
+            mb.forward_kinematics(&forced.bodies, true);
+            mb.update_rigid_bodies(&mut forced.bodies, true);
+        }
+        skipped.step();
+        forced.step();
+        for b in &bodies {
+            let (p, q) = (skipped.bodies[*b].position(), forced.bodies[*b].position());
+            let bits = |p: &Pose| {
+                let mut v = p.translation.to_array().map(f64::to_bits).to_vec();
+                v.extend(p.rotation.to_array().map(f64::to_bits));
+                v
+            };
+            assert_eq!(bits(p), bits(q), "step {k}: a body pose differs");
+            assert_eq!(
+                skipped.bodies[*b].angvel().to_array().map(f64::to_bits),
+                forced.bodies[*b].angvel().to_array().map(f64::to_bits),
+                "step {k}: a body velocity differs"
+            );
+        }
+    }
+    // it did fall, spin and land
+    let z = skipped.bodies[bodies[0]].position().translation.z;
+    assert!(z < 0.0, "the chain did not fall: z = {z}");
 }
