@@ -56,10 +56,47 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
     let n = model.dof();
     debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     assert_eq!(q.len(), n, "q: expected {n} entries (the model's dof)");
+    chain_poses(kin, q, n);
+    let c = &kin.c;
+    let (r, p) = match c.tip_body {
+        Some(b) => (kin.body_rot[b], kin.body_pos[b]),
+        None => (Matrix3::identity(), Vector3::zeros()),
+    };
+    let tip_rot = r * c.body_from_tip_rot;
+    kin.tip_pos = p + r * c.body_from_tip_pos;
+    kin.world_from_tip = Isometry3::from_parts(
+        Translation3::from(kin.tip_pos),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tip_rot)),
+    );
+}
+
+/// `(q) => (body_rot, body_pos, axis_world)` of bodies `0..=last` only: the same arithmetic as
+/// [`forward_kinematics`] for those bodies (so the same bits), for searches that need one body
+/// near the root. The other bodies, `q`'s entries past `last` and the tip pose keep their
+/// previous values. Never allocates.
+///
+/// # Panics
+/// If `q` does not have `model.dof()` entries or `last` is not below it.
+pub fn body_poses_upto(
+    model: &RobotModel,
+    kin: &mut KinematicsData,
+    q: &DVector<f64>,
+    last: usize,
+) {
+    let n = model.dof();
+    debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
+    assert_eq!(q.len(), n, "q: expected {n} entries (the model's dof)");
+    assert!(last < n, "last: body {last} of a {n}-joint chain");
+    chain_poses(kin, q, last + 1);
+}
+
+/// The position stage of joints and bodies `0..count` (shapes checked by the callers).
+#[inline]
+fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
     let c = &kin.c;
     let mut rot = Matrix3::identity();
     let mut pos = Vector3::zeros();
-    for i in 0..n {
+    for i in 0..count {
         let qi = q[i];
         kin.q[i] = qi;
         let joint_pos = pos + rot * c.tree_pos[i];
@@ -76,16 +113,6 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
         kin.body_pos[i] = pos;
         kin.axis_world[i] = axis;
     }
-    let (r, p) = match c.tip_body {
-        Some(b) => (kin.body_rot[b], kin.body_pos[b]),
-        None => (Matrix3::identity(), Vector3::zeros()),
-    };
-    let tip_rot = r * c.body_from_tip_rot;
-    kin.tip_pos = p + r * c.body_from_tip_pos;
-    kin.world_from_tip = Isometry3::from_parts(
-        Translation3::from(kin.tip_pos),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tip_rot)),
-    );
 }
 
 /// `(body_rot, body_pos) => world_from_link` for any link on the chain. Prerequisite:

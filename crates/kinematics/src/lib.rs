@@ -43,7 +43,9 @@ pub use cholesky::{
 };
 pub use crba::mass_matrix;
 pub use data::{DynamicsData, KinematicsData};
-pub use forward::{forward_kinematics, point_in_world, world_from_body, world_from_link};
+pub use forward::{
+    body_poses_upto, forward_kinematics, point_in_world, world_from_body, world_from_link,
+};
 pub use forward_dynamics::forward_dynamics;
 pub use inverse::{solve_ik, solve_ik_multistart};
 pub use jacobian::{point_jacobian, tip_jacobian};
