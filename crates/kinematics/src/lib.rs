@@ -13,6 +13,9 @@
 //! 4. [`mass_matrix`] `(poses) => M`; [`coriolis_and_gravity`] `(q̇) => (b, g)`; both at once
 //!    with the body inertias computed once, [`dynamics_terms`] `(q̇) => (M, b, g)`
 //!
+//! Searches that only move the joints near the root (the singularity analysis' reach model)
+//! can run stage 1 up to one body with [`body_poses_upto`], the same bits for those bodies.
+//!
 //! ```
 //! use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 //! use nalgebra::DVector;

@@ -123,7 +123,8 @@ pub struct ReachModel {
 }
 
 impl ReachModel {
-    /// Builds the reach model for `model` and `task` (allocates; about 0.2 ms for six joints).
+    /// Builds the reach model for `model` and `task` (allocates; part of the 0.26 ms a
+    /// six-joint control stack takes to build, `bench/README.md`).
     pub fn new(model: &RobotModel, task: TaskSpace) -> Self {
         let n = model.dof();
         let mut kin = KinematicsData::new(model);
