@@ -1,7 +1,7 @@
 // What the two viewer screenshot scripts share: headless Debian Chromium with software rendering,
 // and the colour helper their pixel checks use.
 import { chromium } from "playwright-core";
-import { mkdtempSync } from "node:fs";
+import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 
@@ -20,10 +20,13 @@ export function hsv(r, g, b) {
 }
 
 /** Headless Chromium (`$CHROMIUM` or /usr/bin/chromium) with a fresh profile every run
- * (playwright passes it as --user-data-dir), WebGL through SwiftShader. */
+ * (playwright passes it as --user-data-dir), WebGL through SwiftShader. The profile (about
+ * 50 MB) is removed when the context closes or the process exits. */
 export async function launchChromium(width, height) {
   const profile = mkdtempSync(join(tmpdir(), "singular-chromium-"));
-  return chromium.launchPersistentContext(profile, {
+  const removeProfile = () => rmSync(profile, { recursive: true, force: true });
+  process.on("exit", removeProfile);
+  const context = await chromium.launchPersistentContext(profile, {
     executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
     headless: true,
     viewport: { width, height },
@@ -41,4 +44,6 @@ export async function launchChromium(width, height) {
       "--ignore-gpu-blocklist",
     ],
   });
+  context.on("close", removeProfile);
+  return context;
 }
