@@ -314,20 +314,7 @@ pub(crate) fn need_step(
             *o = u * hi;
         }
         let v_col = &v_data[i * n..(i + 1) * n];
-        if m == 6 {
-            // the full task: six rows a column, unrolled (the same products and sums)
-            for (jh_col, v) in st.j_h.as_mut_slice().chunks_exact_mut(6).zip(v_col) {
-                for (o, uh) in jh_col.iter_mut().zip(&uh) {
-                    *o += uh * v;
-                }
-            }
-        } else {
-            for (jh_col, v) in st.j_h.as_mut_slice().chunks_exact_mut(m).zip(v_col) {
-                for (o, uh) in jh_col.iter_mut().zip(&uh) {
-                    *o += uh * v;
-                }
-            }
-        }
+        add_outer(st.j_h.as_mut_slice(), &uh[..m.min(6)], v_col);
     }
     let info = solve(
         &st.j_h,
@@ -362,6 +349,25 @@ pub(crate) fn need_step(
     d.task_rank = info.rank;
     d.phi = min_ratio;
     d.filter = min_ratio;
+}
+
+/// `J += x yᵀ` on a column-major `J` with `x.len()` rows (column j gains `x · y_j`); unrolled
+/// for six rows (the full task), with the same products and sums either way.
+#[inline]
+fn add_outer(j: &mut [f64], x: &[f64], y: &[f64]) {
+    if let Ok(x6) = <&[f64; 6]>::try_from(x) {
+        for (col, yj) in j.chunks_exact_mut(6).zip(y) {
+            for (o, xi) in col.iter_mut().zip(x6) {
+                *o += xi * yj;
+            }
+        }
+        return;
+    }
+    for (col, yj) in j.chunks_exact_mut(x.len().max(1)).zip(y) {
+        for (o, xi) in col.iter_mut().zip(x) {
+            *o += xi * yj;
+        }
+    }
 }
 
 /// `Σ_k a_k b_k`, summed in k order; unrolled for six entries (the six-joint arms), with the

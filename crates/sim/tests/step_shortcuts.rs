@@ -45,7 +45,8 @@ fn the_closed_form_cylinder_box_is_parrys_box_to_rounding() {
             worst = worst.max((a - b).abs().max_element() / (h + r + t.abs().max_element()));
         }
     }
-    // Axis-aligned cylinders, where the square root meets 1 − a² = 0 exactly.
+    // Axis-aligned cylinders, where the square root's argument (a_e² + a_f²) is exactly 0 on the
+    // cylinder's own axis.
     for rot in [
         Rotation::IDENTITY,
         Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2),
