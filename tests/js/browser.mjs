@@ -21,10 +21,20 @@ export function hsv(r, g, b) {
 
 /** Headless Chromium (`$CHROMIUM` or /usr/bin/chromium) with a fresh profile every run
  * (playwright passes it as --user-data-dir), WebGL through SwiftShader. The profile (about
- * 50 MB) is removed when the context closes or the process exits. */
+ * 50 MB) is removed, best effort, when the context closes and again when the process exits. */
 export async function launchChromium(width, height) {
   const profile = mkdtempSync(join(tmpdir(), "singular-chromium-"));
-  const removeProfile = () => rmSync(profile, { recursive: true, force: true });
+  // Best effort: Chromium's helper processes (the crash handler among them) can still be
+  // writing into the profile when the context reports "close", so a removal that races them
+  // (ENOTEMPTY) is retried, and a profile that still cannot go is left behind rather than
+  // failing the screenshot that already succeeded. The exit hook tries once more.
+  const removeProfile = () => {
+    try {
+      rmSync(profile, { recursive: true, force: true, maxRetries: 20, retryDelay: 50 });
+    } catch (err) {
+      process.stderr.write(`note: could not remove ${profile}: ${err.code ?? err}\n`);
+    }
+  };
   process.on("exit", removeProfile);
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
