@@ -28,7 +28,7 @@ pub use disk::{
 pub use expect::check_expectations;
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
 pub use observe::{collect_arm_contacts, RecordingSampler, StepView};
-pub use quickbench::{quick_bench, BenchLine};
+pub use quickbench::{quick_bench, BenchLine, BenchSkip, QuickBench};
 pub use report::{markdown_table, write_report, ReportRun};
 pub use run::{
     build_stack, check_buildable, exit_errors, is_handling, obstacles_urdf, prepare,

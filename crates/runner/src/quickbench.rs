@@ -17,6 +17,35 @@ use singularity::{analyze, AnalysisParams, SingularityData};
 
 use crate::RunnerError;
 
+/// A stage `singular bench` could not set up for this arm, and why (for example an arm that
+/// never touches the contact bench's table, or a controller that does not build for its
+/// joint count). Not an error: the other stages are still measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchSkip {
+    /// Stage name, as it would have appeared among the measured stages.
+    pub stage: String,
+    /// Why it was not measured.
+    pub reason: String,
+}
+
+/// What [`quick_bench`] measured: the stages in order, and the ones it had to leave out.
+#[derive(Debug, Clone, Serialize)]
+pub struct QuickBench {
+    /// Measured stages.
+    pub stages: Vec<BenchLine>,
+    /// Stages not measured on this arm, with the reason.
+    pub skipped: Vec<BenchSkip>,
+}
+
+impl QuickBench {
+    pub(crate) fn skip(&mut self, stage: &str, reason: impl ToString) {
+        self.skipped.push(BenchSkip {
+            stage: stage.to_owned(),
+            reason: reason.to_string(),
+        });
+    }
+}
+
 /// One measured stage.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchLine {
@@ -59,38 +88,43 @@ pub(crate) fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine
     }
 }
 
-/// Measures every stage on `urdf` (the NTU arm in the CLI). `budget_s` per stage.
+/// Measures every stage on `urdf` (the NTU arm in the CLI), `budget_s` per stage. A stage
+/// that cannot be set up for this arm is listed in [`QuickBench::skipped`] with the reason;
+/// an arm the engines cannot load is an error.
 pub fn quick_bench(
     urdf: &UrdfSource,
     model: &RobotModel,
     budget_s: f64,
-) -> Result<Vec<BenchLine>, RunnerError> {
+) -> Result<QuickBench, RunnerError> {
     let n = model.dof();
     let q = DVector::from_iterator(n, (0..n).map(|i| 0.3 + 0.1 * i as f64).map(|x| -x));
     let qd = DVector::from_element(n, 0.3);
     let mut kin = KinematicsData::new(model);
     let mut dy = DynamicsData::new(model);
-    let mut out = Vec::new();
-    out.push(time("fk_jacobian", budget_s, || {
+    let mut out = QuickBench {
+        stages: Vec::new(),
+        skipped: Vec::new(),
+    };
+    out.stages.push(time("fk_jacobian", budget_s, || {
         forward_kinematics(model, &mut kin, black_box(&q));
         tip_jacobian(model, &mut kin);
     }));
-    out.push(time("bias_acceleration", budget_s, || {
+    out.stages.push(time("bias_acceleration", budget_s, || {
         bias_acceleration(model, &mut kin, black_box(&qd))
     }));
-    out.push(time("mass_matrix", budget_s, || {
+    out.stages.push(time("mass_matrix", budget_s, || {
         mass_matrix(model, &kin, &mut dy)
     }));
-    out.push(time("rnea", budget_s, || {
+    out.stages.push(time("rnea", budget_s, || {
         rnea(model, &kin, &mut dy, black_box(&qd), black_box(&qd), true)
     }));
-    out.push(time("coriolis_and_gravity", budget_s, || {
+    out.stages.push(time("coriolis_and_gravity", budget_s, || {
         coriolis_and_gravity(model, &kin, &mut dy, black_box(&qd))
     }));
     let params = AnalysisParams::for_model(model);
     let mut sdata = SingularityData::new(model, singularity::TaskSpace::full());
     update_kinematics(model, &mut kin, &q, &qd);
-    out.push(time("singularity_analysis", budget_s, || {
+    out.stages.push(time("singularity_analysis", budget_s, || {
         analyze(model, &kin, &params, &mut sdata)
     }));
     let goal_spec: controllers::GoalSpec =
@@ -102,12 +136,16 @@ pub fn quick_bench(
         let Some(spec) = ControllerSpec::default_for(kind) else {
             continue;
         };
-        let Ok(mut stack) = ControlStack::from_specs(model, &spec, &goal_spec, &q, 1e-3) else {
-            continue;
+        let mut stack = match ControlStack::from_specs(model, &spec, &goal_spec, &q, 1e-3) {
+            Ok(stack) => stack,
+            Err(e) => {
+                out.skip(&format!("step/{kind} (controller only)"), e);
+                continue;
+            }
         };
         stack.tick(0.0, &q, &qd);
         let mut t = 0.0;
-        out.push(time(
+        out.stages.push(time(
             &format!("step/{kind} (controller only)"),
             budget_s,
             || {
@@ -117,7 +155,7 @@ pub fn quick_bench(
         ));
         if kind == "osc_type2" {
             let mut t = 0.0;
-            out.push(time(
+            out.stages.push(time(
                 "tick/osc_type2 (kinematics + analysis + controller)",
                 budget_s,
                 || {
@@ -130,15 +168,15 @@ pub fn quick_bench(
     // engines
     let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions::default())?;
     sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
-    out.push(time("ideal_step (RK4)", budget_s, || {
+    out.stages.push(time("ideal_step (RK4)", budget_s, || {
         let _ = sim::Environment::step(&mut ideal);
     }));
     let mut rapier = sim::RapierEnv::new(&urdf.robot, model, &sim::RapierOptions::default())?;
     sim::Environment::set_state(&mut rapier, &q, &DVector::zeros(n))?;
-    out.push(time("rapier_step (free)", budget_s, || {
+    out.stages.push(time("rapier_step (free)", budget_s, || {
         let _ = sim::Environment::step(&mut rapier);
     }));
-    crate::quickbench_record::record_sample(model, budget_s, &mut out)?;
+    crate::quickbench_record::record_sample(model, budget_s, &mut out.stages)?;
     crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;
     Ok(out)
 }

@@ -11,7 +11,7 @@ use robot_model::{RobotModel, UrdfSource};
 use sim::{Environment, Obstacle, RapierEnv, RapierOptions};
 use singularity::{svd_into, Svd};
 
-use crate::quickbench::{time, BenchLine};
+use crate::quickbench::{time, QuickBench};
 use crate::RunnerError;
 
 /// Where the arm is released (free) or falls onto the table from (contact).
@@ -24,12 +24,13 @@ fn invalid(field: &str, message: impl ToString) -> RunnerError {
     }
 }
 
-/// Appends the engine stages to `out` (6-DOF arms; other arms get the DOF-independent ones).
+/// Appends the engine stages to `out`. Arms of any joint count run them (the release and hold
+/// poses repeat every six joints); a stage this arm cannot set up goes to `out.skipped`.
 pub(crate) fn engine_stages(
     urdf: &UrdfSource,
     model: &RobotModel,
     budget_s: f64,
-    out: &mut Vec<BenchLine>,
+    out: &mut QuickBench,
 ) -> Result<(), RunnerError> {
     let n = model.dof();
     let q_release = DVector::from_iterator(n, (0..n).map(|i| Q_RELEASE[i % 6]));
@@ -46,7 +47,7 @@ pub(crate) fn engine_stages(
     let lambda2 = 0.05 * 0.05;
     let mut qq = q_release.clone();
     let mut eps = 0.0;
-    out.push(time("svd_damped_step", budget_s, || {
+    out.stages.push(time("svd_damped_step", budget_s, || {
         eps = if eps > 1e-6 { 0.0 } else { eps + 1e-9 };
         qq[0] = q_release[0] + eps;
         forward_kinematics(model, &mut kin, black_box(&qq));
@@ -68,7 +69,7 @@ pub(crate) fn engine_stages(
     env.set_state(&q_release, &zero)?;
     env.apply_torques(zero.as_slice())?;
     let mut k = 0u64;
-    out.push(time("rapier_step_free", budget_s, || {
+    out.stages.push(time("rapier_step_free", budget_s, || {
         k += 1;
         if k.is_multiple_of(200) {
             let _ = env.set_state(&q_release, &zero);
@@ -89,14 +90,16 @@ pub(crate) fn engine_stages(
         env.step()?;
     }
     if env.contacts().is_empty() {
-        return Err(invalid(
-            "bench contact",
-            "the arm did not come to rest on the table",
-        ));
+        out.skip(
+            "rapier_step_contact",
+            "released at the bench pose with zero torque, the arm did not touch the table \
+             (2 x 2 x 0.1 m, top 0.3 m under its root) within 1.5 s",
+        );
+    } else {
+        out.stages.push(time("rapier_step_contact", budget_s, || {
+            let _ = black_box(env.step());
+        }));
     }
-    out.push(time("rapier_step_contact", budget_s, || {
-        let _ = black_box(env.step());
-    }));
 
     // one closed-loop tick as `run_one` runs it, recording off: read_state → ControlStack::tick
     // (kinematics → analysis → osc_type2) → apply → rapier step, holding
@@ -113,10 +116,15 @@ pub(crate) fn engine_stages(
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
     let goal_spec: controllers::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| invalid("bench goal", e))?;
-    let mut stack = ControlStack::from_specs(model, &spec, &goal_spec, &q_hold, 1e-3)
-        .map_err(|e| invalid("bench stack", e))?;
+    let mut stack = match ControlStack::from_specs(model, &spec, &goal_spec, &q_hold, 1e-3) {
+        Ok(stack) => stack,
+        Err(e) => {
+            out.skip("closed_loop_tick", format!("osc_type2 does not build: {e}"));
+            return Ok(());
+        }
+    };
     let mut t = 0.0;
-    out.push(time("closed_loop_tick", budget_s, || {
+    out.stages.push(time("closed_loop_tick", budget_s, || {
         env.read_state(&mut q, &mut qd);
         let _ = env.apply(sim::solution_command(stack.tick(t, &q, &qd)));
         let _ = black_box(env.step());

@@ -3,40 +3,61 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
-use robot_model::{ModelOptions, UrdfSource};
+
+use crate::robot_args::RobotFlags;
 
 /// Arguments of `singular bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// URDF file (default: the NTU-like arm).
+    /// URDF file or `package://` URI (default: the NTU-like arm).
     #[arg(long, default_value = "robots/ntu_arm/ntu_arm.urdf")]
     robot: PathBuf,
-    /// Seconds per stage.
+    /// Tool link, for a URDF whose tree branches (grippers, several arms).
+    #[arg(long)]
+    tip: Option<String>,
+    #[command(flatten)]
+    flags: RobotFlags,
+    /// Seconds per stage, more than 0 and at most 10.
     #[arg(long, default_value_t = 0.15)]
     seconds: f64,
-    /// Print JSON.
+    /// Print JSON: `{"robot", "dof", "stages": [{"stage", "median_ns", "iterations"}],
+    /// "skipped": [{"stage", "reason"}]}`.
     #[arg(long)]
     json: bool,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &BenchArgs) -> Result<ExitCode> {
-    let urdf = UrdfSource::from_file(&args.robot)?;
-    let model = urdf.compile(&ModelOptions::default())?;
-    let lines = runner::quick_bench(&urdf, &model, args.seconds.clamp(0.01, 10.0))?;
+    if !(args.seconds > 0.0 && args.seconds <= 10.0) {
+        bail!(
+            "--seconds: {} is not a time per stage in (0, 10] seconds",
+            args.seconds
+        );
+    }
+    let (mut urdf, model) = args.flags.load_source(&args.robot, args.tip.clone())?;
+    // the engine stages build the arm in rapier: resolve its collision meshes first, so that a
+    // missing one is named here
+    args.flags.check_meshes(&mut urdf)?;
+    let bench = runner::quick_bench(&urdf, &model, args.seconds)?;
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({"robot": model.name(), "stages": lines})
-            )?
+            serde_json::to_string_pretty(&serde_json::json!({
+                "robot": model.name(),
+                "dof": model.dof(),
+                "stages": bench.stages,
+                "skipped": bench.skipped,
+            }))?
         );
     } else {
         println!("per-stage cost on this machine ({}, {} dof; median of batches; `cargo bench` for criterion):", model.name(), model.dof());
-        for l in &lines {
+        for l in &bench.stages {
             println!("  {:<40} {:>10.1} ns", l.stage, l.median_ns);
+        }
+        for s in &bench.skipped {
+            println!("  {:<40} not measured: {}", s.stage, s.reason);
         }
     }
     Ok(ExitCode::SUCCESS)
