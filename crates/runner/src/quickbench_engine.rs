@@ -78,7 +78,7 @@ pub(crate) fn engine_stages(
     }));
 
     // resting contact: the released arm falls onto a 2 × 2 × 0.1 m table centred 0.35 m under
-    // the root and rests there (as mj_step_contact)
+    // the root and rests there (as mj_step_contact; the NTU arm does)
     let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
     env.add_obstacle(&Obstacle::cuboid(
         Vector3::new(1.0, 1.0, 0.05),
@@ -90,10 +90,25 @@ pub(crate) fn engine_stages(
         env.step()?;
     }
     if env.contacts().is_empty() {
+        // An arm that is not touching that table now (one that cannot reach 0.3 m under its
+        // root, or the Panda, which ends up 0.07 mm above it): a second table goes under its
+        // lowest moving collider, 2 mm into it, and the arm settles onto that one (the Panda
+        // keeps 4 contacts over the next 4.5 s, sliding at up to 0.3 rad/s).
+        if let Some(z_low) = lowest_moving_collider(&env) {
+            env.add_obstacle(&Obstacle::cuboid(
+                Vector3::new(1.0, 1.0, 0.05),
+                Isometry3::translation(0.0, 0.0, z_low + 0.002 - 0.05),
+            ))?;
+            for _ in 0..1500 {
+                env.step()?;
+            }
+        }
+    }
+    if env.contacts().is_empty() {
         out.skip(
             "rapier_step_contact",
-            "released at the bench pose with zero torque, the arm did not touch the table \
-             (2 x 2 x 0.1 m, top 0.3 m under its root) within 1.5 s",
+            "released at the bench pose with zero torque, the arm was touching neither the \
+             table 0.3 m under its root nor one put under its lowest link, 3 s later",
         );
     } else {
         out.stages.push(time("rapier_step_contact", budget_s, || {
@@ -131,4 +146,18 @@ pub(crate) fn engine_stages(
         t += 1e-3;
     }));
     Ok(())
+}
+
+/// The lowest point (world z) of the colliders on the arm's moving bodies, `None` for an arm
+/// whose colliders are all on its fixed root.
+fn lowest_moving_collider(env: &RapierEnv) -> Option<f64> {
+    let arm = env.arm();
+    let world = env.world();
+    arm.colliders()
+        .iter()
+        .filter_map(|(h, _)| world.colliders.get(*h))
+        .filter(|c| c.parent() != Some(arm.root_body()))
+        .map(|c| c.compute_aabb().mins.z)
+        .filter(|z| z.is_finite())
+        .reduce(f64::min)
 }

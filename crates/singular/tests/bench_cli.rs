@@ -1,7 +1,7 @@
 //! Pins `singular bench --json`: its shape and the stage names other tools read, on the NTU arm
-//! and on published arms loaded with `--tip` and `--package-path`; stages an arm cannot set up
-//! listed with a reason instead of failing the bench; bad `--seconds` and a branching URDF
-//! without `--tip` as one-line errors.
+//! and on published arms loaded with `--tip` and `--package-path` (the Panda's contact stage on
+//! the table put under its lowest link); stages an arm cannot set up listed with a reason instead
+//! of failing the bench; bad `--seconds` and a branching URDF without `--tip` as one-line errors.
 
 use std::process::{Command, Output};
 
@@ -114,16 +114,21 @@ fn published_arms_bench_with_tip_and_package_path() {
         let (v, measured, skipped) =
             bench_json(&["--robot", &urdf, "--tip", tip, "--package-path", &share]);
         assert_eq!(v["dof"], dof, "{rel}");
-        // every stage runs on any arm, except the two that need the arm to reach the table or
-        // osc_type2 to build: those are measured or skipped with a reason
+        // every stage the tools read runs on both arms: the Panda cannot reach the table under
+        // its root, so its contact stage rests it on the table put under its lowest link
         for name in READ_BY_TOOLS {
-            let ok = if ["rapier_step_contact", "closed_loop_tick"].contains(&name) {
-                measured.iter().chain(&skipped).any(|m| m == name)
-            } else {
-                measured.iter().any(|m| m == name)
-            };
-            assert!(ok, "{rel}: {name} in neither {measured:?} nor {skipped:?}");
+            assert!(
+                measured.iter().any(|m| m == name),
+                "{rel}: no {name} in {measured:?} (skipped {skipped:?})"
+            );
         }
+        // sc_adjoint needs a square J: refused on the 7-joint Panda, with the reason
+        let sc = "step/sc_adjoint (controller only)";
+        assert_eq!(
+            skipped.iter().any(|m| m == sc),
+            dof == 7,
+            "{rel}: {skipped:?}"
+        );
         eprintln!("{rel}: {} stages, skipped {skipped:?}", measured.len());
     }
 }
