@@ -44,6 +44,27 @@ impl QuickBench {
             reason: reason.to_string(),
         });
     }
+
+    /// Times `f` as [`time`] does, for a stage whose call can fail (an engine step): if any
+    /// call fails, the figure would time the failures, so the stage is skipped with the
+    /// first error instead.
+    pub(crate) fn push_fallible<E: std::fmt::Display>(
+        &mut self,
+        stage: &str,
+        budget_s: f64,
+        mut f: impl FnMut() -> Result<(), E>,
+    ) {
+        let mut first_error = None;
+        let line = time(stage, budget_s, || {
+            if let Err(e) = f() {
+                first_error.get_or_insert_with(|| e.to_string());
+            }
+        });
+        match first_error {
+            None => self.stages.push(line),
+            Some(e) => self.skip(stage, format!("a timed step failed: {e}")),
+        }
+    }
 }
 
 /// One measured stage.
@@ -168,14 +189,14 @@ pub fn quick_bench(
     // engines
     let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions::default())?;
     sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
-    out.stages.push(time("ideal_step (RK4)", budget_s, || {
-        let _ = sim::Environment::step(&mut ideal);
-    }));
+    out.push_fallible("ideal_step (RK4)", budget_s, || {
+        sim::Environment::step(&mut ideal).map(drop)
+    });
     let mut rapier = sim::RapierEnv::new(&urdf.robot, model, &sim::RapierOptions::default())?;
     sim::Environment::set_state(&mut rapier, &q, &DVector::zeros(n))?;
-    out.stages.push(time("rapier_step (free)", budget_s, || {
-        let _ = sim::Environment::step(&mut rapier);
-    }));
+    out.push_fallible("rapier_step (free)", budget_s, || {
+        sim::Environment::step(&mut rapier).map(drop)
+    });
     crate::quickbench_record::record_sample(model, budget_s, &mut out.stages)?;
     crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;
     Ok(out)

@@ -69,51 +69,19 @@ pub(crate) fn engine_stages(
     env.set_state(&q_release, &zero)?;
     env.apply_torques(zero.as_slice())?;
     let mut k = 0u64;
-    out.stages.push(time("rapier_step_free", budget_s, || {
+    out.push_fallible("rapier_step_free", budget_s, || {
         k += 1;
         if k.is_multiple_of(200) {
-            let _ = env.set_state(&q_release, &zero);
+            env.set_state(&q_release, &zero)?;
         }
-        let _ = black_box(env.step());
-    }));
+        black_box(env.step()).map(drop)
+    });
 
-    // resting contact: the released arm falls onto a 2 × 2 × 0.1 m table centred 0.35 m under
-    // the root and rests there (as mj_step_contact; the NTU arm does)
-    let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
-    env.add_obstacle(&Obstacle::cuboid(
-        Vector3::new(1.0, 1.0, 0.05),
-        Isometry3::translation(0.0, 0.0, -0.35),
-    ))?;
-    env.set_state(&q_release, &zero)?;
-    env.apply_torques(zero.as_slice())?;
-    for _ in 0..1500 {
-        env.step()?;
-    }
-    if env.contacts().is_empty() {
-        // An arm that is not touching that table now (one that cannot reach 0.3 m under its
-        // root, or the Panda, which ends up 0.07 mm above it): a second table goes under its
-        // lowest moving collider, 2 mm into it, and the arm settles onto that one (the Panda
-        // keeps 4 contacts over the next 4.5 s, sliding at up to 0.3 rad/s).
-        if let Some(z_low) = lowest_moving_collider(&env) {
-            env.add_obstacle(&Obstacle::cuboid(
-                Vector3::new(1.0, 1.0, 0.05),
-                Isometry3::translation(0.0, 0.0, z_low + 0.002 - 0.05),
-            ))?;
-            for _ in 0..1500 {
-                env.step()?;
-            }
-        }
-    }
-    if env.contacts().is_empty() {
-        out.skip(
-            "rapier_step_contact",
-            "released at the bench pose with zero torque, the arm was touching neither the \
-             table 0.3 m under its root nor one put under its lowest link, 3 s later",
-        );
-    } else {
-        out.stages.push(time("rapier_step_contact", budget_s, || {
-            let _ = black_box(env.step());
-        }));
+    match resting_on_a_table(urdf, model, &options, &q_release)? {
+        Ok(mut env) => out.push_fallible("rapier_step_contact", budget_s, || {
+            black_box(env.step()).map(drop)
+        }),
+        Err(reason) => out.skip("rapier_step_contact", reason),
     }
 
     // one closed-loop tick as `run_one` runs it, recording off: read_state → ControlStack::tick
@@ -139,13 +107,68 @@ pub(crate) fn engine_stages(
         }
     };
     let mut t = 0.0;
-    out.stages.push(time("closed_loop_tick", budget_s, || {
+    out.push_fallible("closed_loop_tick", budget_s, || {
         env.read_state(&mut q, &mut qd);
-        let _ = env.apply(sim::solution_command(stack.tick(t, &q, &qd)));
-        let _ = black_box(env.step());
+        env.apply(sim::solution_command(stack.tick(t, &q, &qd)))?;
         t += 1e-3;
-    }));
+        black_box(env.step()).map(drop)
+    });
     Ok(())
+}
+
+/// The arm released at `q_release` with zero torque, resting on a table: the 2 × 2 × 0.1 m
+/// table centred 0.35 m under the root (as `mj_step_contact`; the NTU arm rests on it), or, for
+/// an arm not touching it after 1.5 s, a second one put under its lowest moving collider. The
+/// inner `Err` is why this arm has no such state (never touching, or the fall going
+/// non-finite); the outer one an arm rapier cannot build.
+fn resting_on_a_table(
+    urdf: &UrdfSource,
+    model: &RobotModel,
+    options: &RapierOptions,
+    q_release: &DVector<f64>,
+) -> Result<Result<RapierEnv, String>, RunnerError> {
+    let zero = DVector::zeros(model.dof());
+    let table = |z_top: f64| {
+        Obstacle::cuboid(
+            Vector3::new(1.0, 1.0, 0.05),
+            Isometry3::translation(0.0, 0.0, z_top - 0.05),
+        )
+    };
+    let mut env = RapierEnv::new(&urdf.robot, model, options)?;
+    env.add_obstacle(&table(-0.3))?;
+    env.set_state(q_release, &zero)?;
+    env.apply_torques(zero.as_slice())?;
+    let settle = |env: &mut RapierEnv| -> Result<(), String> {
+        for _ in 0..1500 {
+            env.step()
+                .map_err(|e| format!("the arm's zero-torque fall onto the table failed: {e}"))?;
+        }
+        Ok(())
+    };
+    if let Err(reason) = settle(&mut env) {
+        return Ok(Err(reason));
+    }
+    if env.contacts().is_empty() {
+        // Not touching that table now: an arm that cannot reach 0.3 m under its root, or the
+        // Panda, which ends up 0.07 mm above it. The second table goes under the lowest moving
+        // collider, 2 mm into it, and the arm settles onto that one (the Panda keeps 4
+        // contacts over the next 4.5 s, sliding at up to 0.3 rad/s).
+        if let Some(z_low) = lowest_moving_collider(&env) {
+            env.add_obstacle(&table(z_low + 0.002))?;
+            if let Err(reason) = settle(&mut env) {
+                return Ok(Err(reason));
+            }
+        }
+    }
+    if env.contacts().is_empty() {
+        return Ok(Err(
+            "released at the bench pose with zero torque, the arm was touching \
+                       neither the table 0.3 m under its root nor one put under its lowest \
+                       link, 3 s later"
+                .to_owned(),
+        ));
+    }
+    Ok(Ok(env))
 }
 
 /// The lowest point (world z) of the colliders on the arm's moving bodies, `None` for an arm
