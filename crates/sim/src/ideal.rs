@@ -52,6 +52,9 @@ pub const MAX_SUBSTEPS: usize = 64;
 ///   over the step. Local error O(dt⁵): at 1 ms it is the reference for the rapier engine. With
 ///   damping, the step is split into as many RK4 sub-steps as keep the damping's stiffness
 ///   inside RK4's stability interval (at most 64, `MAX_SUBSTEPS`); without, it is one step.
+///   Damping stiffer than 64 sub-steps can hold (light links with heavy damping, as on some
+///   published hands) diverges: the step returns [`SimError::NonFiniteState`] and leaves the
+///   state it started from.
 /// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
 ///   `q ← q + dt q̇` (exact for a held command).
 ///
@@ -80,6 +83,9 @@ pub struct IdealEnv {
     k_v: [DVector<f64>; 4],
     q_new: DVector<f64>,
     qd_new: DVector<f64>,
+    /// The state at the start of a split step, restored if a sub-step fails.
+    q_start: DVector<f64>,
+    qd_start: DVector<f64>,
     /// Scratch for the damping stiffness bound (a column of M⁻¹).
     unit: DVector<f64>,
     /// Whether any joint has viscous damping (then the step may be split, see `substeps`).
@@ -130,6 +136,8 @@ impl IdealEnv {
             k_v: [z(), z(), z(), z()],
             q_new: z(),
             qd_new: z(),
+            q_start: z(),
+            qd_start: z(),
             unit: z(),
             damped: model_damped,
             stops: options.position_limits,
@@ -148,6 +156,14 @@ impl IdealEnv {
 
     /// `(q_stage, q̇_stage) => (k_q[s], k_v[s]) = (q̇, q̈)`.
     fn derivative(&mut self, s: usize) -> Result<(), SimError> {
+        // a stage that left the finite numbers (a sub-step count too small for the damping's
+        // stiffness) is reported as such, not as the NaN mass matrix it would give
+        if let Some(joint) = first_non_finite(&self.q_stage, &self.qd_stage) {
+            return Err(SimError::NonFiniteState {
+                time: self.time,
+                joint,
+            });
+        }
         forward_kinematics(&self.model, &mut self.kin, &self.q_stage);
         for ((te, &t), (j, &v)) in self
             .tau_eff
@@ -296,15 +312,32 @@ impl IdealEnv {
     }
 
     /// `(q, q̇, τ) => (q_new, q̇_new)` over one step of `dt`, in [`Self::substeps`] RK4 steps.
+    /// A split step advances `(q, q̇)` through its sub-steps; if one fails, the step's start
+    /// state is put back, so a failed step leaves the last finite state as for one sub-step.
     fn integrate_torque(&mut self) -> Result<(), SimError> {
         let n = self.substeps()?;
         let h = self.dt / n as f64;
+        if n > 1 {
+            self.q_start.copy_from(&self.q);
+            self.qd_start.copy_from(&self.qd);
+        }
         for k in 0..n {
-            self.rk4(h)?;
+            if let Err(e) = self.rk4(h) {
+                if k > 0 {
+                    self.q.copy_from(&self.q_start);
+                    self.qd.copy_from(&self.qd_start);
+                }
+                return Err(e);
+            }
             if k + 1 < n {
                 std::mem::swap(&mut self.q, &mut self.q_new);
                 std::mem::swap(&mut self.qd, &mut self.qd_new);
             }
+        }
+        if n > 1 {
+            // the last sub-step's result is in (q_new, q̇_new); q holds the one before it
+            std::mem::swap(&mut self.q, &mut self.q_start);
+            std::mem::swap(&mut self.qd, &mut self.qd_start);
         }
         Ok(())
     }
@@ -327,6 +360,13 @@ impl IdealEnv {
         }
         Ok(())
     }
+}
+
+/// The first joint whose position or velocity is not finite.
+fn first_non_finite(q: &DVector<f64>, qd: &DVector<f64>) -> Option<usize> {
+    q.iter()
+        .zip(qd.iter())
+        .position(|(q, v)| !q.is_finite() || !v.is_finite())
 }
 
 impl Environment for IdealEnv {
@@ -389,12 +429,7 @@ impl Environment for IdealEnv {
                 }
             }
         }
-        if let Some(joint) = self
-            .q_new
-            .iter()
-            .zip(self.qd_new.iter())
-            .position(|(q, v)| !q.is_finite() || !v.is_finite())
-        {
+        if let Some(joint) = first_non_finite(&self.q_new, &self.qd_new) {
             return Err(SimError::NonFiniteState {
                 time: self.time,
                 joint,

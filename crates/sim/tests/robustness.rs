@@ -1,6 +1,8 @@
 //! Pins: the environments never panic on bad input — wrong lengths and non-finite states are
 //! typed errors, non-finite commands are zeroed and counted, over-limit commands are clamped
-//! and reported — and the ideal engine's velocity mode tracks the command exactly.
+//! and reported, a diverging step (rapier, or the ideal engine's split damped step) is reported
+//! as non-finite and rolled back — and the ideal engine's velocity mode tracks the command
+//! exactly.
 
 mod common;
 
@@ -129,6 +131,49 @@ fn a_non_finite_state_is_reported_and_rolled_back() {
     env.step().unwrap();
     env.read_state(&mut q, &mut qd);
     assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
+}
+
+#[test]
+fn a_too_stiff_damped_step_in_the_ideal_engine_is_non_finite_and_rolled_back() {
+    // two 2 cm links of 1 kg with 100 N·m·s/rad of damping: the damping's stiffness asks for
+    // far more RK4 sub-steps per 1 ms than MAX_SUBSTEPS (64), so the split step diverges
+    let urdf = robot_model::sample::planar_urdf(&[0.02, 0.02])
+        .replace("ixx=\"1e-4\"", "ixx=\"1e-6\"")
+        .replace(
+            "<limit velocity=\"3\" effort=\"50\"/>",
+            "<limit velocity=\"3\" effort=\"50\"/><dynamics damping=\"100\"/>",
+        );
+    let options = robot_model::ModelOptions {
+        tip: Some("tool".into()),
+        ..Default::default()
+    };
+    let model = robot_model::RobotModel::from_urdf_str(&urdf, "stiff.urdf", &options).unwrap();
+    assert!(model.joints().iter().all(|j| j.damping == 100.0));
+    let mut env = IdealEnv::new(&model, &IdealOptions::default()).unwrap();
+    env.set_state(
+        &DVector::from_row_slice(&[0.3, -0.2]),
+        &DVector::from_row_slice(&[1.0, -1.0]),
+    )
+    .unwrap();
+    let (mut q, mut qd) = (DVector::zeros(0), DVector::zeros(0));
+    for k in 0..1000 {
+        env.read_state(&mut q, &mut qd);
+        let t = env.time();
+        match env.step() {
+            Ok(_) => continue,
+            // a non-finite state, named as such (not as the NaN mass matrix it leads to)
+            Err(SimError::NonFiniteState { time, .. }) => assert_eq!(time, t, "step {k}"),
+            Err(other) => panic!("step {k}: expected NonFiniteState, got {other}"),
+        }
+        // the state before the failed step is back, finite, and time did not advance
+        let (mut q_after, mut qd_after) = (DVector::zeros(0), DVector::zeros(0));
+        env.read_state(&mut q_after, &mut qd_after);
+        assert_eq!((&q_after, &qd_after), (&q, &qd), "step {k}");
+        assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
+        assert_eq!(env.time(), t);
+        return;
+    }
+    panic!("the over-stiff damped arm stayed finite for 1000 steps");
 }
 
 #[test]
