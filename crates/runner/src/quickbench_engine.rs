@@ -149,10 +149,9 @@ fn resting_on_a_table(
         return Ok(Err(reason));
     }
     if env.contacts().is_empty() {
-        // Not touching that table now: an arm that cannot reach 0.3 m under its root, or the
-        // Panda, which ends up 0.07 mm above it. The second table goes under the lowest moving
-        // collider, 2 mm into it, and the arm settles onto that one (the Panda keeps 4
-        // contacts over the next 4.5 s, sliding at up to 0.3 rad/s).
+        // Not touching that table now: an arm that cannot reach 0.3 m under its root, or one
+        // that ends up just above it (the Panda). The second table goes under the lowest
+        // moving collider, 2 mm into it, and the arm settles onto that one.
         if let Some(z_low) = lowest_moving_collider(&env) {
             env.add_obstacle(&table(z_low + 0.002))?;
             if let Err(reason) = settle(&mut env) {
