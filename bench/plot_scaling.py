@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Scaling of the kinematic stages with the number of joints, from the criterion results of
-`cargo bench -p kinematics --bench kinematics -- scaling` (target/criterion/scaling/<stage>/<n>).
+`cargo bench -p singular-kinematics --bench kinematics -- scaling` (target/criterion/scaling/<stage>/<n>).
 
 Prints a markdown table of the medians, the growth exponent of each stage (least-squares slope
 of log(median) against log(n), and the local slope between the two largest chains), and writes
@@ -141,7 +141,7 @@ def main():
     a = ap.parse_args()
     data = load_summaries(a.summaries) if a.summaries else load(a.criterion)
     if not data:
-        print("no scaling results under", a.criterion, "- run: cargo bench -p kinematics --bench kinematics -- scaling",
+        print("no scaling results under", a.criterion, "- run: cargo bench -p singular-kinematics --bench kinematics -- scaling",
               file=sys.stderr)
         return 1
     ns = sorted({n for s in data.values() for n in s})

@@ -1,4 +1,4 @@
-//! Pins zero allocations per step in the real closed loop after warm-up: `runner::run_one`
+//! Pins zero allocations per step in the real closed loop after warm-up: `singular_runner::run_one`
 //! itself (stack tick, engine, summary, trace, contacts, recording), counted by a global
 //! allocator between the run's progress callbacks, for the controllers of two shipped
 //! scenarios on the ideal and the rapier engine, recording off and on.
@@ -20,7 +20,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use runner::{run_one, Engine, RunOptions, Scenario};
+use singular_runner::{run_one, Engine, RunOptions, Scenario};
 use singular_tests::{target_dir, workspace_root};
 
 struct Counting;

@@ -2,7 +2,7 @@
 //! stamps, no wall clock), on both engines, and `compare` (one shared prepare) records the same
 //! bytes as separate runs.
 
-use runner::{run_one, RunOptions, Scenario};
+use singular_runner::{run_one, RunOptions, Scenario};
 use singular_tests::{target_dir, workspace_root};
 
 fn run_twice(scenario: &str, label: &str) -> (Vec<u8>, Vec<u8>) {
@@ -76,7 +76,7 @@ fn compare_sharing_one_prepare_records_what_separate_runs_record() {
     assert!(labels.len() >= 2, "{labels:?}");
     let dir = target_dir().join("determinism").join("compare");
     std::fs::create_dir_all(&dir).unwrap();
-    let out = runner::compare(&s, &labels, Some(&dir), None, None);
+    let out = singular_runner::compare(&s, &labels, Some(&dir), None, None);
     for (label, run) in &out.runs {
         run.as_ref().expect("compare run");
         let shared = std::fs::read(dir.join(format!("{}_{label}.mcap", s.name))).unwrap();

@@ -5,7 +5,7 @@
 
 use std::process::Command;
 
-use runner::{run_one, RunOptions, Scenario};
+use singular_runner::{run_one, RunOptions, Scenario};
 use singular_tests::{node_with_modules, target_dir, workspace_root};
 
 #[test]

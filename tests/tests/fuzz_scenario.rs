@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use runner::{Scenario, MAX_DURATION_S, MAX_OBSTACLES, MAX_STEPS};
+use singular_runner::{Scenario, MAX_DURATION_S, MAX_OBSTACLES, MAX_STEPS};
 use singular_tests::{fuzz_cases, fuzz_deadline, workspace_root};
 
 fn mutate(text: &str, at: usize, len: usize, token: &str, mode: u8) -> String {
@@ -160,7 +160,7 @@ fn mutated_scenarios_never_panic() {
         }
         let result = std::panic::catch_unwind(|| {
             Scenario::from_str(&text, Path::new(path))
-                .and_then(|s| runner::check_buildable(&s).map(|_| s))
+                .and_then(|s| singular_runner::check_buildable(&s).map(|_| s))
         });
         prop_assert!(result.is_ok(), "panicked");
         match result {

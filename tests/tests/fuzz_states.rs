@@ -22,14 +22,16 @@ use std::f64::consts::PI;
 use std::io::Write;
 use std::time::Instant;
 
-use controllers::{CommandKind, ControlStack, ControllerSpec, Line, MinJerk, OrientationProfile};
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Matrix6, Rotation3, Vector3};
-use robot_model::{ModelOptions, RobotModel};
+use singular_analysis::{ArmStructure, SingularityData, Sinusoid};
+use singular_control::{
+    CommandKind, ControlStack, ControllerSpec, Line, MinJerk, OrientationProfile,
+};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
 use singular_tests::{
     example_robot_data_share, fuzz_cases, fuzz_deadline, fuzz_seed, python_with, SplitMix,
 };
-use singularity::{ArmStructure, SingularityData, Sinusoid};
 
 thread_local! {
     static ALLOCS: Cell<u64> = const { Cell::new(0) };

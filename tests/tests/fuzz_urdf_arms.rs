@@ -2,7 +2,7 @@
 //! example-robot-data and the fixture robot with meshes, with their `<mesh>` filenames and
 //! scales mutated (missing files, directories, a file that is not a mesh, zero, negative,
 //! non-finite, tiny and huge scales) and their numbers replaced, go through parse, compile,
-//! `package://` resolution and `sim::mesh_shape` (convex hull and triangle mesh). Every
+//! `package://` resolution and `singular_sim::mesh_shape` (convex hull and triangle mesh). Every
 //! refusal is one line; every accepted mesh is a shape with a finite bounding box.
 //!
 //! CI runs 300 cases; `SINGULAR_FUZZ_CASES=<n>` runs more. Prints one line with its count and
@@ -13,8 +13,8 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use robot_model::{ModelOptions, PackagePath, UrdfSource};
-use sim::{mesh_shape, MeshCollision};
+use singular_model::{ModelOptions, PackagePath, UrdfSource};
+use singular_sim::{mesh_shape, MeshCollision};
 use singular_tests::{
     example_robot_data_share, fuzz_cases, fuzz_seed, python_with, workspace_root, SplitMix,
 };
@@ -143,7 +143,8 @@ fn mutated_meshes_of_published_arms_never_panic() {
             let mut meshes = Vec::new();
             for link in &src.robot.links {
                 for c in &link.collision {
-                    if let robot_model::urdf_rs::Geometry::Mesh { filename, scale } = &c.geometry {
+                    if let singular_model::urdf_rs::Geometry::Mesh { filename, scale } = &c.geometry
+                    {
                         let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
                         meshes.push((PathBuf::from(filename), scale));
                     }

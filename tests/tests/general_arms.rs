@@ -3,10 +3,10 @@
 //! 6 cm line in the ideal engine to the end without NaN, or refuses the arm at build time
 //! with a one-line error that says why.
 
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
-use runner::{compare, Scenario};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
+use singular_runner::{compare, Scenario};
 use singular_tests::{example_robot_data_share, python_with};
 
 fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
@@ -41,7 +41,7 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
         p.y - 0.02,
         p.z - 0.04
     );
-    for kind in controllers::ControllerSpec::KINDS {
+    for kind in singular_control::ControllerSpec::KINDS {
         toml += &format!("[controllers.{kind}]\nkind = \"{kind}\"\n");
     }
     let s = Scenario::from_str(&toml, std::path::Path::new("general_arms.toml"))
@@ -71,7 +71,7 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
         }
     }
     assert!(
-        ran >= controllers::ControllerSpec::KINDS.len() - 1,
+        ran >= singular_control::ControllerSpec::KINDS.len() - 1,
         "{rel}: only {ran} controller kinds ran"
     );
 }

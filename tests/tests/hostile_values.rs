@@ -11,7 +11,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use runner::{Scenario, MAX_COMPARE_STEPS, MAX_OBSTACLES, MAX_STEPS};
+use singular_runner::{Scenario, MAX_COMPARE_STEPS, MAX_OBSTACLES, MAX_STEPS};
 use singular_tests::{mount_tmpfs, target_dir, workspace_root};
 
 fn base(sim: &str, urdf: &Path) -> String {
@@ -33,7 +33,7 @@ fn scratch(name: &str) -> PathBuf {
 
 fn refused(text: &str, field: &str) -> String {
     let e = Scenario::from_str(text, Path::new("hostile.toml"))
-        .and_then(|s| runner::check_buildable(&s).map(|_| s))
+        .and_then(|s| singular_runner::check_buildable(&s).map(|_| s))
         .err()
         .unwrap_or_else(|| panic!("accepted; expected an error on {field}"))
         .to_string();
@@ -125,14 +125,14 @@ fn a_recording_larger_than_the_free_disk_is_refused_up_front() {
     let Some(_mounted) = mount_tmpfs(&mnt, "2m", test) else {
         return;
     };
-    let free = runner::available_bytes(&mnt.join("run.mcap")).expect("statvfs");
+    let free = singular_runner::available_bytes(&mnt.join("run.mcap")).expect("statvfs");
     assert!(free <= 2 << 20, "{free} bytes free: not the 2 MiB tmpfs");
     // ten minutes at 1 kHz: 600,001 samples, hundreds of MB
     let text = base("dt = 0.001\nduration = 600.0", &ntu());
     let s = Scenario::from_str(&text, Path::new("big_recording.toml")).expect("valid");
-    let p = runner::prepare(&s).expect("loads");
+    let p = singular_runner::prepare(&s).expect("loads");
     let out = mnt.join("run.mcap");
-    let e = runner::check_recording_fits(&s, &p.model, &out, 1)
+    let e = singular_runner::check_recording_fits(&s, &p.model, &out, 1)
         .expect_err("600 s at 1 kHz accepted on 2 MiB")
         .to_string();
     assert!(!e.contains('\n'), "not one line: {e}");
@@ -152,7 +152,8 @@ fn a_recording_larger_than_the_free_disk_is_refused_up_front() {
         Path::new("slow.toml"),
     )
     .expect("valid");
-    let est = runner::check_recording_fits(&slow, &p.model, &out, 1).expect("600 s at 1 Hz fits");
+    let est = singular_runner::check_recording_fits(&slow, &p.model, &out, 1)
+        .expect("600 s at 1 Hz fits");
     assert_eq!(est.samples, 601);
     // two recordings of a comparison count twice
     let short = Scenario::from_str(
@@ -160,15 +161,15 @@ fn a_recording_larger_than_the_free_disk_is_refused_up_front() {
         Path::new("short.toml"),
     )
     .expect("valid");
-    let est = runner::check_recording_fits(&short, &p.model, &out, 1).expect("1 s fits");
+    let est = singular_runner::check_recording_fits(&short, &p.model, &out, 1).expect("1 s fits");
     let many = (free / est.bytes) as usize + 1;
-    assert!(runner::check_recording_fits(&short, &p.model, &out, many).is_err());
+    assert!(singular_runner::check_recording_fits(&short, &p.model, &out, many).is_err());
     // the estimate bounds the file the run really writes
-    let opts = runner::RunOptions {
+    let opts = singular_runner::RunOptions {
         out: Some(out.clone()),
         ..Default::default()
     };
-    runner::run_one(&short, "dls", &opts).expect("one second records");
+    singular_runner::run_one(&short, "dls", &opts).expect("one second records");
     let real = std::fs::metadata(&out).expect("recording").len();
     assert!(
         real <= est.bytes,

@@ -27,16 +27,16 @@
 //! ```
 //!
 //! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is the library's
-//! `controllers::ControlStack::tick`, as in `runner::run_one`: read_state → tick (kinematics,
+//! `singular_control::ControlStack::tick`, as in `singular_runner::run_one`: read_state → tick (kinematics,
 //! analysis, controller step) → apply → step.
 
 use std::time::Instant;
 
-use controllers::Trajectory;
-use kinematics::{mass_matrix, DynamicsData};
 use nalgebra::DVector;
-use runner::{build_stack, prepare, MeshCollisionSpec, Scenario, ShapeSpec};
-use sim::{ContactBody, Environment, RapierEnv, RapierOptions};
+use singular_control::Trajectory;
+use singular_kinematics::{mass_matrix, DynamicsData};
+use singular_runner::{build_stack, prepare, MeshCollisionSpec, Scenario, ShapeSpec};
+use singular_sim::{ContactBody, Environment, RapierEnv, RapierOptions};
 use singular_tests::{example_robot_data_share, python_with, workspace_root};
 
 const SCENARIO: &str = r#"
@@ -191,8 +191,13 @@ fn panda_press_with_its_welded_hand_stays_stable() {
         .filter(|(_, link)| hand_links.contains(link))
         .map(|(h, _)| world.colliders[*h].compute_aabb().mins.z)
         .fold(f64::INFINITY, f64::min);
-    let mut kin = kinematics::KinematicsData::new(&p.model);
-    kinematics::update_kinematics(&p.model, &mut kin, &p.q0, &DVector::zeros(p.model.dof()));
+    let mut kin = singular_kinematics::KinematicsData::new(&p.model);
+    singular_kinematics::update_kinematics(
+        &p.model,
+        &mut kin,
+        &p.q0,
+        &DVector::zeros(p.model.dof()),
+    );
     let tip = kin.world_from_tip.translation.vector;
     // the table top just under the lowest point; the tip pressed 3 mm down and held
     let text = format!(
@@ -228,8 +233,8 @@ fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
         ..Default::default()
     };
     options.arm.mesh_collision = match s.robot.mesh_collision {
-        MeshCollisionSpec::ConvexHull => sim::MeshCollision::ConvexHull,
-        MeshCollisionSpec::Trimesh => sim::MeshCollision::TriMesh,
+        MeshCollisionSpec::ConvexHull => singular_sim::MeshCollision::ConvexHull,
+        MeshCollisionSpec::Trimesh => singular_sim::MeshCollision::TriMesh,
     };
     let mut env = RapierEnv::new(&p.urdf.robot, model, &options).expect("env");
     let o = &s.obstacles[0];
@@ -237,8 +242,8 @@ fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
         panic!("box")
     };
     let table = env
-        .add_obstacle(&sim::Obstacle {
-            shape: sim::Shape::Box {
+        .add_obstacle(&singular_sim::Obstacle {
+            shape: singular_sim::Shape::Box {
                 half_extents: nalgebra::Vector3::new(h[0], h[1], h[2]),
             },
             pose: nalgebra::Isometry3::translation(o.position[0], o.position[1], o.position[2]),
@@ -304,7 +309,8 @@ fn soak(name: &str, s: &Scenario, hand_spec: &Hand, duration: f64) {
             "non-finite command at t = {t:.3} s"
         );
         statuses.insert(sol.status.name());
-        env.apply(sim::solution_command(sol)).expect("apply");
+        env.apply(singular_sim::solution_command(sol))
+            .expect("apply");
         env.step().expect("step");
         let kin = stack.kinematics();
 

@@ -5,13 +5,13 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use controllers::{CommandKind, ControlStack, ControllerSpec, GoalSpec};
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::DVector;
 use proptest::prelude::*;
-use robot_model::{ModelOptions, RobotModel};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_control::{CommandKind, ControlStack, ControllerSpec, GoalSpec};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
 use singular_tests::workspace_root;
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
 
 fn model(rel: &str) -> RobotModel {
     RobotModel::from_file(

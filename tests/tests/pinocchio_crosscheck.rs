@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use kinematics::*;
 use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
 use serde_json::{json, Value};
+use singular_kinematics::*;
+use singular_model::{ModelOptions, RobotModel};
 use singular_tests::{
     example_robot_data_share, pinocchio_reference, python_with, random_vectors, workspace_root,
 };

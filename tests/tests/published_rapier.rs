@@ -5,10 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3};
-use robot_model::{ModelOptions, PackagePath, RobotModel, UrdfSource};
-use sim::{Environment, MeshCollision, Obstacle, RapierEnv, RapierOptions, Shape};
+use singular_kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
+use singular_model::{ModelOptions, PackagePath, RobotModel, UrdfSource};
+use singular_sim::{Environment, MeshCollision, Obstacle, RapierEnv, RapierOptions, Shape};
 use singular_tests::{example_robot_data_share, python_with, random_vectors};
 
 fn share() -> Option<PathBuf> {

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use runner::{check_expectations, compare, Scenario};
+use singular_runner::{check_expectations, compare, Scenario};
 use singular_tests::{example_robot_data_share, python_with, workspace_root};
 
 /// The `share` directory holding `example-robot-data`, or `None` (after a loud SKIPPED line;

@@ -5,7 +5,7 @@
 
 use std::process::Command;
 
-use runner::{run_one, RunOptions, Scenario};
+use singular_runner::{run_one, RunOptions, Scenario};
 use singular_tests::{python_with, target_dir, workspace_root};
 
 #[test]

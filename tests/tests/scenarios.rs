@@ -1,7 +1,7 @@
 //! Pins every shipped scenario's claim: each file in scenarios/ runs under all its controllers
 //! and its `[expect]` block holds (rankings, exit errors, contact bands, no NaN, limits).
 
-use runner::{check_expectations, compare, Scenario};
+use singular_runner::{check_expectations, compare, Scenario};
 use singular_tests::workspace_root;
 
 fn check(file: &str) {

@@ -10,15 +10,15 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use controllers::{
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{DMatrix, DVector, Vector3};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_control::{
     dls_solve, ControlStack, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile,
     TaskMap,
 };
-use criterion::{criterion_group, criterion_main, Criterion};
-use kinematics::{update_kinematics, KinematicsData};
-use nalgebra::{DMatrix, DVector, Vector3};
-use robot_model::{ModelOptions, RobotModel};
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
 
 fn model() -> RobotModel {
     let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -69,18 +69,18 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("dls step without analysis (FK + J + core)", |b| {
         b.iter(|| {
-            kinematics::forward_kinematics(&model, &mut kin, black_box(&q));
-            kinematics::tip_jacobian(&model, &mut kin);
+            singular_kinematics::forward_kinematics(&model, &mut kin, black_box(&q));
+            singular_kinematics::tip_jacobian(&model, &mut kin);
             map.jacobian(&kin.jacobian, Some(params.length()), &mut j);
             dls_solve(&j, black_box(&xd), &dp, &mut out)
         })
     });
 
-    let mut dy = kinematics::DynamicsData::new(&model);
+    let mut dy = singular_kinematics::DynamicsData::new(&model);
     g.bench_function("dynamics (M, b, g, chol M)", |b| {
         b.iter(|| {
-            kinematics::dynamics_terms(&model, &kin, &mut dy, black_box(&qd));
-            kinematics::cholesky_factor(&mut dy)
+            singular_kinematics::dynamics_terms(&model, &kin, &mut dy, black_box(&qd));
+            singular_kinematics::cholesky_factor(&mut dy)
         })
     });
     g.bench_function("kinematics + analysis", |b| {

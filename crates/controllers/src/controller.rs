@@ -1,14 +1,14 @@
 //! The thin layer over the matrix-level cores: the [`Controller`] trait and what a step reads.
 
-use kinematics::KinematicsData;
-use robot_model::RobotModel;
-use singularity::{AnalysisParams, SingularityData, TaskSpace};
+use singular_analysis::{AnalysisParams, SingularityData, TaskSpace};
+use singular_kinematics::KinematicsData;
+use singular_model::RobotModel;
 
 use crate::solution::{CommandKind, Solution};
 use crate::trajectory::Trajectory;
 
 /// Everything one step reads. Prerequisites, at the same state (q, q̇):
-/// `kinematics::update_kinematics` (poses, J, J̇q̇) and `singularity::analyze` with a
+/// `singular_kinematics::update_kinematics` (poses, J, J̇q̇) and `singular_analysis::analyze` with a
 /// [`SingularityData`] built for the controller's [`Controller::task`].
 pub struct StepContext<'a> {
     /// The model.

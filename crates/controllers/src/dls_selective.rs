@@ -7,7 +7,7 @@
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
-use singularity::Svd;
+use singular_analysis::Svd;
 
 use crate::dls_variable::damping_squared;
 use crate::error::{non_negative, positive};

@@ -2,8 +2,8 @@
 //! Type-1/Type-2 test of Mamunuzzaman and Mareczek's Lemma 4.2 in the scaled metric, used by
 //! the controllers that decide between self-motion and escape.
 
-use kinematics::jacobian_directional;
 use nalgebra::{DVector, Matrix6xX, Vector3};
+use singular_kinematics::jacobian_directional;
 
 /// Buffers of [`fold_rate`], sized for n joints.
 #[derive(Debug, Clone)]
@@ -34,7 +34,7 @@ impl FoldRateWorkspace {
 pub fn fold_rate(
     jac: &Matrix6xX<f64>,
     axes: &[Vector3<f64>],
-    svd: &singularity::Svd,
+    svd: &singular_analysis::Svd,
     mode: usize,
     rows: &[usize],
     weight: impl Fn(usize) -> f64,

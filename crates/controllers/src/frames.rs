@@ -5,7 +5,7 @@
 //! at build time. For links that move, use [`point_in_world`] with the current kinematics.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
-use robot_model::{LinkId, RobotModel};
+use singular_model::{LinkId, RobotModel};
 
 use crate::ControllerError;
 
@@ -70,24 +70,24 @@ impl FixedFrame {
     }
 }
 
-/// `(link, p_in_link) => p_in_world` for a (possibly moving) link at the state of `kin`. Prerequisite: `kinematics::forward_kinematics`.
+/// `(link, p_in_link) => p_in_world` for a (possibly moving) link at the state of `kin`. Prerequisite: `singular_kinematics::forward_kinematics`.
 pub fn point_in_world(
     model: &RobotModel,
-    kin: &kinematics::KinematicsData,
+    kin: &singular_kinematics::KinematicsData,
     link: LinkId,
     point_in_link: &Vector3<f64>,
 ) -> Vector3<f64> {
-    kinematics::point_in_world(model, kin, link, point_in_link)
+    singular_kinematics::point_in_world(model, kin, link, point_in_link)
 }
 
 /// `(link, link_from_x) => world_from_x` at the state of `kin`.
 pub fn rotation_in_world(
     model: &RobotModel,
-    kin: &kinematics::KinematicsData,
+    kin: &singular_kinematics::KinematicsData,
     link: LinkId,
     link_from_x: &Rotation3<f64>,
 ) -> Rotation3<f64> {
-    kinematics::world_from_link(model, kin, link)
+    singular_kinematics::world_from_link(model, kin, link)
         .rotation
         .to_rotation_matrix()
         * link_from_x

@@ -1,7 +1,7 @@
 //! Goals as data: a serde tagged enum a scenario TOML deserialises, built into a [`Goal`].
 //!
 //! ```
-//! use controllers::GoalSpec;
+//! use singular_control::GoalSpec;
 //! let spec: GoalSpec = toml::from_str(r#"
 //!     kind = "line"
 //!     to = [0.3, 0.0, 0.2]
@@ -13,8 +13,8 @@
 //! ```
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Rotation3, Unit, UnitQuaternion, Vector3};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
+use singular_model::RobotModel;
 
 use crate::frames::FixedFrame;
 use crate::trajectory::{

@@ -13,16 +13,16 @@
 //! * controllers and goals as serde data: [`ControllerSpec`] (`kind = "dls"`, …) and
 //!   [`GoalSpec`] (`kind = "line"`, …), validated at build time into [`ControllerError`].
 //!
-//! One step, after `kinematics::update_kinematics` and `singularity::analyze` at the same
+//! One step, after `singular_kinematics::update_kinematics` and `singular_analysis::analyze` at the same
 //! state: `(q, q̇, J, J̇q̇, SVD of J̃ = W J, x_d(t)) => command`. Velocity methods compute
 //! `q̇ = J̃# W (ẋ_d + K e)` (thresholds on the scaled σ̃ of the analysis); torque methods compute
 //! M, b, g and the Cholesky factor of M themselves. Joint velocity and torque limits of the
 //! model are always enforced. No step allocates or panics.
 //!
 //! ```
-//! use controllers::{ControlStack, ControllerSpec, GoalSpec, Trajectory};
+//! use singular_control::{ControlStack, ControllerSpec, GoalSpec, Trajectory};
 //! use nalgebra::DVector;
-//! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
+//! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
 //! let goal: GoalSpec = toml::from_str("kind = \"line\"\nto = [1.5, 1.5, 0.0]\nduration = 1.0").unwrap();
 //! let (mut q, qd) = (DVector::from_vec(vec![0.3, 0.8, 0.5]), DVector::zeros(3));

@@ -5,7 +5,7 @@
 //! (gravity compensation of the unsaturated joints is kept).
 
 use nalgebra::DVector;
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 /// Per-joint limits copied from the model at build time.
 #[derive(Debug, Clone, PartialEq)]

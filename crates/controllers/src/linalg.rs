@@ -4,7 +4,7 @@
 //! Every function works on the leading k×k (or m×n) block and never indexes outside it.
 //!
 //! Which Cholesky runs where: the reduced (k < 6) task blocks here use the workspace's
-//! hand-written kernel, [`kinematics::cholesky_lower`], which also factorises M; the OSC's 6×6
+//! hand-written kernel, [`singular_kinematics::cholesky_lower`], which also factorises M; the OSC's 6×6
 //! path (`osc/solve6.rs`) uses nalgebra's fixed-size `Cholesky` and `SymmetricEigen` on stack
 //! matrices; and [`damped_solve6`], the constant-damping DLS hot path, fuses `J Jᵀ + λ² I`, its
 //! factor and both solves on stack arrays. nalgebra's `Cholesky` measured 9–37 % slower than
@@ -33,17 +33,17 @@ pub fn jjt(j: &DMatrix<f64>, out: &mut Matrix6<f64>) {
 }
 
 /// `A => L` in place: Cholesky `A = L Lᵀ` of the leading k×k block (lower triangle written, upper
-/// zeroed) by the hand-written kernel shared with M, [`kinematics::cholesky_lower`]. Returns
+/// zeroed) by the hand-written kernel shared with M, [`singular_kinematics::cholesky_lower`]. Returns
 /// false when A is not positive definite (A is then garbage).
 pub fn cholesky(a: &mut Matrix6<f64>, k: usize) -> bool {
     debug_assert!(k <= MAX_TASK, "at most 6 task rows");
-    kinematics::cholesky_lower(a, k).is_ok()
+    singular_kinematics::cholesky_lower(a, k).is_ok()
 }
 
 /// Solves `L Lᵀ x = b` in place (leading k entries) with the factor of [`cholesky`].
 pub fn cholesky_solve(l: &Matrix6<f64>, k: usize, b: &mut Vector6<f64>) {
     debug_assert!(k <= MAX_TASK, "at most 6 task rows");
-    kinematics::cholesky_solve_lower(l, k, b);
+    singular_kinematics::cholesky_solve_lower(l, k, b);
 }
 
 /// `(A sym.) => (vals, vecs)`: eigen-decomposition of the leading k×k block by cyclic Jacobi:
@@ -136,7 +136,7 @@ pub fn minv_jt(
         for c in 0..n {
             scratch[c] = j[(r, c)];
         }
-        kinematics::cholesky_solve_in_place(l, scratch);
+        singular_kinematics::cholesky_solve_in_place(l, scratch);
         for c in 0..n {
             out[(c, r)] = scratch[c];
         }
@@ -176,7 +176,7 @@ pub fn jt_y(j: &DMatrix<f64>, rows: usize, y: &Vector6<f64>, out: &mut DVector<f
 /// `(SVD, gain, x) => q̇ = Σ_i g(i, σ_i) v_i (u_iᵀ x)` over the singular triplets of an SVD (k = min(m, n)),
 /// with `x` of length m. Writes `out` (n).
 pub fn svd_apply(
-    svd: &singularity::Svd,
+    svd: &singular_analysis::Svd,
     gain: impl Fn(usize, f64) -> f64,
     x: &DVector<f64>,
     out: &mut DVector<f64>,

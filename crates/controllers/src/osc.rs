@@ -17,11 +17,11 @@
 //! metric-dependent, τ is not.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::TaskSpace;
+use singular_analysis::TaskSpace;
+use singular_model::RobotModel;
 
-use kinematics::DynamicsData;
+use singular_kinematics::DynamicsData;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::{non_negative, positive};
@@ -246,7 +246,7 @@ pub fn solve(
         for c in 0..n {
             ws.scratch[c] = t0[c];
         }
-        kinematics::cholesky_solve_in_place(chol_m, &mut ws.scratch);
+        singular_kinematics::cholesky_solve_in_place(chol_m, &mut ws.scratch);
         let mut w = Vector6::zeros();
         for r in 0..k {
             let mut s = 0.0;

@@ -7,9 +7,9 @@
 //! the scaled Λ̃⁻¹ (1/(kg·m²) for revolute joints).
 
 use nalgebra::DVector;
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::TaskSpace;
+use singular_analysis::TaskSpace;
+use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::dls_variable::damping_squared;

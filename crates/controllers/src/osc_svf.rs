@@ -12,9 +12,9 @@
 //! ṼᵀM⁻¹Ṽ) and on scenario B with the 5 cm overshoot it lost the arm (RMS 0.13 m vs 0.05 m).
 
 use nalgebra::{DMatrix, DVector};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::{Svd, TaskSpace};
+use singular_analysis::{Svd, TaskSpace};
+use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::positive;

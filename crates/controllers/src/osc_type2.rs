@@ -27,9 +27,9 @@
 //! U̇_c is neglected in the collapsed J̇q̇ (U_c frozen for the tick).
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::{ArmJoints, Factor, TaskSpace};
+use singular_analysis::{ArmJoints, Factor, TaskSpace};
+use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::{at_least_one, non_negative, positive, unit_interval};

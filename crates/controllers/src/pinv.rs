@@ -5,7 +5,7 @@
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
-use singularity::Svd;
+use singular_analysis::Svd;
 
 use crate::error::non_negative;
 use crate::linalg::svd_apply;

@@ -7,7 +7,7 @@
 //! direction d̂ (scaled metric, unit length); squaring removes the SVD sign ambiguity and the
 //! projector form makes V independent of rotations inside the singular subspace. The gradient
 //! uses first-order SVD perturbation with the closed-form `∂J/∂q_k`
-//! ([`kinematics::jacobian_partial`]):
+//! ([`singular_kinematics::jacobian_partial`]):
 //!
 //! `∂V/∂q_k = Σ_{s∈S} Σ_{j∉S} c_sj (d̂ᵀũ_j)(ũ_sᵀd̂)`,
 //! `c_sj = (σ̃_s ũ_jᵀ ∂J̃ ṽ_s + σ̃_j ũ_sᵀ ∂J̃ ṽ_j)/(σ̃_s² − σ̃_j²)`.
@@ -15,10 +15,10 @@
 //! The rotation of U_c itself (the U̇_cᵀ J term) is not needed here. Never allocates.
 
 use nalgebra::{DVector, Matrix6xX, Vector6};
-use singularity::Svd;
+use singular_analysis::Svd;
 
 use crate::task::TaskMap;
-use kinematics::jacobian_partial;
+use singular_kinematics::jacobian_partial;
 
 /// Buffers for [`alignment_potential`].
 #[derive(Debug, Clone)]

@@ -6,8 +6,8 @@
 //! the tracking diagnostics.
 
 use nalgebra::{DMatrix, DVector, Vector6};
-use robot_model::RobotModel;
-use singularity::{SingularityReport, TaskSpace};
+use singular_analysis::{SingularityReport, TaskSpace};
+use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::limits::{all_finite, scale_to_limits, JointLimitSet};
@@ -189,7 +189,7 @@ impl<M: VelocityMethod> Controller for ResolvedRate<M> {
 /// Status from the analysis region: `Tracking` when regular, `NearSingular` otherwise.
 pub(crate) fn region_status(report: &SingularityReport) -> Status {
     match report.classification.region {
-        singularity::Region::Regular => Status::Tracking,
+        singular_analysis::Region::Regular => Status::Tracking,
         _ => Status::NearSingular,
     }
 }

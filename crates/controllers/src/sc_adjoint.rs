@@ -28,16 +28,16 @@
 //!     Jacobian derivative).
 
 use nalgebra::{DVector, Matrix6, Matrix6xX};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::Svd;
+use singular_analysis::Svd;
+use singular_model::RobotModel;
 
 use crate::error::{at_least_one, non_negative, positive, positive_or_inf};
 use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
 use crate::ControllerError;
-use kinematics::jacobian_directional;
+use singular_kinematics::jacobian_directional;
 
 mod kernel;
 
@@ -346,7 +346,7 @@ pub(crate) fn smallest_sigma_rate(
 /// `(classification) => (φ, ψ)` with `det J = φ ψ` from the closed-form factors: φ = product of
 /// the factors flagged near zero, ψ = product of the others. `None` without closed form or
 /// without a flagged factor.
-pub(crate) fn closed_form_split(cls: &singularity::Classification) -> Option<(f64, f64)> {
+pub(crate) fn closed_form_split(cls: &singular_analysis::Classification) -> Option<(f64, f64)> {
     if cls.det_factors.iter().any(|f| f.is_none()) {
         return None;
     }

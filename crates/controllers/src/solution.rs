@@ -2,7 +2,7 @@
 //! detector for the recorder.
 
 use nalgebra::DVector;
-use singularity::Region;
+use singular_analysis::Region;
 
 /// What the command vector means.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -226,7 +226,7 @@ pub struct Transition {
 /// Detects mode changes for the recorder: feed it every step's status.
 ///
 /// ```
-/// use controllers::{ModeTracker, Status};
+/// use singular_control::{ModeTracker, Status};
 /// let mut m = ModeTracker::default();
 /// assert!(m.update(Status::Tracking).is_some()); // the first step is a change
 /// assert!(m.update(Status::Saturated).is_none()); // saturation is not a mode change

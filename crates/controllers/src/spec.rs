@@ -2,22 +2,22 @@
 //! [`ControllerSpec::build`].
 //!
 //! ```
-//! use controllers::ControllerSpec;
+//! use singular_control::ControllerSpec;
 //! let spec: ControllerSpec = toml::from_str(r#"
 //!     kind = "dls_variable"
 //!     lambda_max = 0.1
 //!     epsilon = 0.05
 //! "#).unwrap();
-//! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
+//! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! // a 6-row task on a planar arm is allowed for damped methods; here use the planar rows
 //! let spec: ControllerSpec = toml::from_str("kind = \"svf\"\ntask = \"planar\"").unwrap();
 //! let ctrl = spec.build(&model).unwrap();
 //! assert_eq!(ctrl.kind(), "svf");
 //! ```
 
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use singularity::TaskSpace;
+use singular_analysis::TaskSpace;
+use singular_model::RobotModel;
 
 use crate::controller::Controller;
 use crate::dls::{Dls, DlsParams};

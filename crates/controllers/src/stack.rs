@@ -1,15 +1,15 @@
 //! The control stack: the one place that composes a control tick.
 //!
-//! `(t, q, q̇) => Solution`: forward kinematics, J and J̇q̇ (`kinematics::update_kinematics`),
-//! the singularity analysis of the controller's task rows (`singularity::analyze`), then
+//! `(t, q, q̇) => Solution`: forward kinematics, J and J̇q̇ (`singular_kinematics::update_kinematics`),
+//! the singularity analysis of the controller's task rows (`singular_analysis::analyze`), then
 //! [`Controller::step`]. Everything the tick reads is owned here and sized once for the model,
 //! so a tick neither allocates nor panics. The runner, the benches, the tests and the rapier
 //! plugin all tick through this type; nothing else builds a [`StepContext`].
 //!
 //! ```
-//! use controllers::{ControlStack, ControllerSpec, GoalSpec};
+//! use singular_control::{ControlStack, ControllerSpec, GoalSpec};
 //! use nalgebra::DVector;
-//! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
+//! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
 //! let goal: GoalSpec = toml::from_str("kind = \"line\"\nto = [1.5, 1.5, 0.0]\nduration = 1.0").unwrap();
 //! let q = DVector::from_vec(vec![0.3, 0.8, 0.5]);
@@ -18,10 +18,10 @@
 //! assert_eq!(sol.command.len(), 3);
 //! ```
 
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Isometry3, Vector3};
-use robot_model::RobotModel;
-use singularity::{analyze, AnalysisParams, SingularityData};
+use singular_analysis::{analyze, AnalysisParams, SingularityData};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::goal_spec::GoalSpec;

@@ -7,7 +7,7 @@
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
-use singularity::TaskSpace;
+use singular_analysis::TaskSpace;
 
 use crate::orientation::orientation_error;
 use crate::trajectory::{stack, Reference};
@@ -196,7 +196,7 @@ impl TrackingError {
 
 /// Current tip position, rotation and twist from the kinematics.
 pub(crate) fn tip_state(
-    kin: &kinematics::KinematicsData,
+    kin: &singular_kinematics::KinematicsData,
 ) -> (Vector3<f64>, Rotation3<f64>, Vector6<f64>) {
     let iso = kin.world_from_tip;
     (

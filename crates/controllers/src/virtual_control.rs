@@ -18,8 +18,8 @@
 //! enter/leave cycle at a Type-2 border with an unreachable goal.
 
 use nalgebra::{DVector, Vector6};
-use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
+use singular_model::RobotModel;
 
 use crate::error::{non_negative, positive};
 use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
@@ -104,7 +104,7 @@ impl VirtualControlParams {
 /// `zeta_null(i)` gives the free component of ζ for a singular/null mode i (column i of Ṽ).
 /// `zeta` (n) receives ζ. Returns r, the number of singular task modes.
 pub fn solve(
-    svd: &singularity::Svd,
+    svd: &singular_analysis::Svd,
     xdot_scaled: &DVector<f64>,
     epsilon: f64,
     zeta_null: impl Fn(usize) -> f64,
@@ -117,10 +117,10 @@ pub fn solve(
 
 /// `(SVD of J̃, ẋ̃, rank, ζ_null) => q̇ = Ṽ S*⁻¹ ζ` with the first `rank` modes regular
 /// (`ζ_i = ũ_iᵀ ẋ̃`) and the rest free (`ζ_i = zeta_null(i)`), through
-/// `singularity::decoupled_velocity`. `zeta` (n) receives ζ. Returns the number of singular
+/// `singular_analysis::decoupled_velocity`. `zeta` (n) receives ζ. Returns the number of singular
 /// task modes `min(m, n) − rank`.
 pub fn solve_rank(
-    svd: &singularity::Svd,
+    svd: &singular_analysis::Svd,
     xdot_scaled: &DVector<f64>,
     rank: usize,
     zeta_null: impl Fn(usize) -> f64,
@@ -142,7 +142,7 @@ pub fn solve_rank(
             zeta_null(i)
         };
     }
-    singularity::decoupled_velocity(svd, rank, zeta, qd);
+    singular_analysis::decoupled_velocity(svd, rank, zeta, qd);
     k - rank
 }
 

@@ -2,8 +2,8 @@
 //! ticks to a finite command without panicking on arms of 1 to 9 joints on the full 6-row task:
 //! fewer joints than task rows, as many, and more.
 
-use controllers::{ControlStack, ControllerSpec, GoalSpec};
 use nalgebra::DVector;
+use singular_control::{ControlStack, ControllerSpec, GoalSpec};
 
 /// The default spec of every kind, plus the type-II paper law.
 fn specs() -> Vec<(String, ControllerSpec)> {
@@ -39,7 +39,7 @@ fn every_kind_ticks_finite_commands_on_arms_of_any_dof() {
     let mut seed = 17u64;
     let mut ticked = 0usize;
     for n in 1..=9 {
-        let model = robot_model::sample::serial_chain(n);
+        let model = singular_model::sample::serial_chain(n);
         for (label, spec) in specs() {
             let q0 = DVector::zeros(n);
             let mut stack = match ControlStack::from_specs(&model, &spec, &goal, &q0, 1e-3) {

@@ -2,8 +2,8 @@
 //! signed permutation, and near rotations like the one the scenario fuzzer found, on which
 //! nalgebra's `Rotation3::from_matrix` looped forever or returned another rotation.
 
-use controllers::OrientationSpec;
 use nalgebra::Matrix3;
+use singular_control::OrientationSpec;
 
 fn read(m: [[f64; 3]; 3]) -> Matrix3<f64> {
     *OrientationSpec::Matrix(m)

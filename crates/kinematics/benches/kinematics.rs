@@ -5,9 +5,9 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use kinematics::*;
 use nalgebra::DVector;
-use robot_model::{sample, ModelOptions, RobotModel};
+use singular_kinematics::*;
+use singular_model::{sample, ModelOptions, RobotModel};
 
 fn ntu() -> RobotModel {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");

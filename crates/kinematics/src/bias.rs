@@ -1,7 +1,7 @@
 //! Velocity stage: `(q̇, body poses) => (body twists, tip twist, J̇q̇)`.
 
 use nalgebra::{DVector, Vector3};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::spatial::Motion;
 use crate::KinematicsData;

@@ -1,7 +1,7 @@
 //! Composite rigid body algorithm: `(body poses) => M(q)`.
 
 use nalgebra::{Matrix3, Vector3};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::bias::joint_motion;
 use crate::spatial::Inertia;

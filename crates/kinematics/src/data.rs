@@ -1,7 +1,7 @@
 //! Per-stage data, sized once from the model. Nothing here allocates after `new`.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Vector3, Vector6};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::spatial::{Inertia, Motion};
 

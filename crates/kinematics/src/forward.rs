@@ -3,7 +3,7 @@
 use nalgebra::{
     DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
-use robot_model::{LinkId, RobotModel};
+use singular_model::{LinkId, RobotModel};
 
 use crate::KinematicsData;
 

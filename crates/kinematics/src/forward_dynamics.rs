@@ -1,7 +1,7 @@
 //! Forward dynamics: `(M, b, g, τ) => q̈ = M⁻¹(τ − b − g)` by the Cholesky factor of M.
 
 use nalgebra::DVector;
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::cholesky::{cholesky_factor, cholesky_solve_in_place, NotPositiveDefinite};
 use crate::{DynamicsData, KinematicsData};

@@ -4,7 +4,7 @@
 
 use crate::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector6};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 /// `(target, seed) => (q, residual)`: solves for q near `seed` with `world_from_tip(q) = target`
 /// on the selected `rows` of the pose error `(p; θ)` (linear rows first; all six: the full

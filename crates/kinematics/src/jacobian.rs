@@ -1,7 +1,7 @@
 //! Geometric Jacobians: `(body_pos, axis_world, tip) => J` (6×n, rows `(v; ω)`, linear first).
 
 use nalgebra::{Matrix6xX, Vector3};
-use robot_model::{LinkId, RobotModel};
+use singular_model::{LinkId, RobotModel};
 
 use crate::KinematicsData;
 

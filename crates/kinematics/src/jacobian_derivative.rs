@@ -14,7 +14,7 @@
 //! `debug_assert!` only.
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::KinematicsData;
 

@@ -1,4 +1,4 @@
-//! Kinematics and joint-space dynamics of a [`robot_model::RobotModel`].
+//! Kinematics and joint-space dynamics of a [`singular_model::RobotModel`].
 //!
 //! Free functions over the model and small per-stage data ([`KinematicsData`],
 //! [`DynamicsData`]), allocated once; no function here allocates or panics after `new`.
@@ -17,9 +17,9 @@
 //! can run stage 1 up to one body with [`body_poses_upto`], the same bits for those bodies.
 //!
 //! ```
-//! use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+//! use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 //! use nalgebra::DVector;
-//! let model = robot_model::sample::planar_2r();
+//! let model = singular_model::sample::planar_2r();
 //! let mut kin = KinematicsData::new(&model);
 //! forward_kinematics(&model, &mut kin, &DVector::from_vec(vec![0.0, 0.0]));
 //! tip_jacobian(&model, &mut kin);

@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler: `(q, q̇, q̈) => τ = M q̈ + b + g`.
 
 use nalgebra::{DVector, Vector3};
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::bias::joint_motion;
 use crate::crba::world_inertias;

@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use kinematics::*;
+use singular_kinematics::*;
 
 #[test]
 fn bias_acceleration_matches_finite_difference_of_the_jacobian() {

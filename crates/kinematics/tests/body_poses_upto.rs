@@ -5,8 +5,8 @@
 
 mod common;
 use common::*;
-use kinematics::*;
 use nalgebra::DVector;
+use singular_kinematics::*;
 
 fn bits(kin: &KinematicsData, i: usize) -> Vec<u64> {
     let mut v: Vec<u64> = kin.body_rot[i].iter().map(|x| x.to_bits()).collect();

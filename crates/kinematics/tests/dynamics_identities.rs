@@ -5,11 +5,11 @@
 
 mod common;
 use common::*;
-use kinematics::*;
 use nalgebra::{DVector, Matrix6xX};
+use singular_kinematics::*;
 
 fn kinetic_energy_by_links(
-    model: &robot_model::RobotModel,
+    model: &singular_model::RobotModel,
     kin: &KinematicsData,
     qd: &DVector<f64>,
 ) -> f64 {
@@ -28,7 +28,7 @@ fn kinetic_energy_by_links(
     e
 }
 
-fn potential(model: &robot_model::RobotModel, kin: &KinematicsData) -> f64 {
+fn potential(model: &singular_model::RobotModel, kin: &KinematicsData) -> f64 {
     let g = model.gravity();
     let mut v = 0.0;
     for (i, joint) in model.joints().iter().enumerate() {

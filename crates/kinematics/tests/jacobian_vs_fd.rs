@@ -3,10 +3,10 @@
 
 mod common;
 use common::*;
-use kinematics::*;
 use nalgebra::{Matrix6xX, Vector3};
+use singular_kinematics::*;
 
-fn fd_jacobian_check(name: &str, model: &robot_model::RobotModel, rng: &mut Rng) {
+fn fd_jacobian_check(name: &str, model: &singular_model::RobotModel, rng: &mut Rng) {
     let n = model.dof();
     let mut kin = KinematicsData::new(model);
     let mut kp = KinematicsData::new(model);

@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use kinematics::*;
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3};
+use singular_kinematics::*;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -13,7 +13,7 @@ struct Frame0 {
     p: Vector3<f64>,
 }
 
-fn frame0(model: &robot_model::RobotModel, kin: &KinematicsData) -> Frame0 {
+fn frame0(model: &singular_model::RobotModel, kin: &KinematicsData) -> Frame0 {
     let base = world_from_link(model, kin, model.link_id("base").expect("link base"));
     Frame0 {
         r: *base.rotation.to_rotation_matrix().matrix(),
@@ -21,7 +21,7 @@ fn frame0(model: &robot_model::RobotModel, kin: &KinematicsData) -> Frame0 {
     }
 }
 
-fn state(model: &robot_model::RobotModel, q: &[f64]) -> (KinematicsData, Matrix6<f64>) {
+fn state(model: &singular_model::RobotModel, q: &[f64]) -> (KinematicsData, Matrix6<f64>) {
     let mut kin = KinematicsData::new(model);
     forward_kinematics(model, &mut kin, &dv(q));
     tip_jacobian(model, &mut kin);

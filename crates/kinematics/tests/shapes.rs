@@ -4,8 +4,8 @@
 
 mod common;
 use common::*;
-use kinematics::*;
 use nalgebra::{DVector, Matrix6xX, Vector3};
+use singular_kinematics::*;
 
 fn panics_naming(name: &str, f: impl FnOnce() + std::panic::UnwindSafe) {
     let err = std::panic::catch_unwind(f).expect_err("a wrong size must panic");

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use record::{
+use singular_record::{
     ContactSample, FrameEdge, HealthCounters, McapOptions, McapRecorder, RecordRate, Recorder,
     RecordingHeader, Sample, SingularitySample, TrackingError,
 };

@@ -7,12 +7,12 @@ use std::io::Cursor;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use record::{
+use singular_record::{
     FrameEdge, McapOptions, McapRecorder, Recorder, RecordingHeader, Sample, SingularitySample,
     TrackingError,
 };
 
-fn main() -> Result<(), record::RecordError> {
+fn main() -> Result<(), singular_record::RecordError> {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(3000);
     let pace = Duration::from_micros(args.next().and_then(|a| a.parse().ok()).unwrap_or(0));

@@ -9,8 +9,8 @@
 //! types.
 //!
 //! ```no_run
-//! use record::{McapOptions, McapRecorder, Recorder, RecordingHeader, Sample, FrameEdge};
-//! # fn main() -> Result<(), record::RecordError> {
+//! use singular_record::{McapOptions, McapRecorder, Recorder, RecordingHeader, Sample, FrameEdge};
+//! # fn main() -> Result<(), singular_record::RecordError> {
 //! let header = RecordingHeader {
 //!     urdf_text: std::fs::read_to_string("arm.urdf").unwrap_or_default(),
 //!     joint_names: vec!["j1".into()],

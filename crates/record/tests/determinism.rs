@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use record::{McapOptions, McapRecorder, Recorder};
+use singular_record::{McapOptions, McapRecorder, Recorder};
 
 #[test]
 fn same_samples_give_identical_bytes() {

@@ -6,7 +6,7 @@ mod common;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use common::*;
-use record::{McapOptions, McapRecorder, RecordError, Recorder};
+use singular_record::{McapOptions, McapRecorder, RecordError, Recorder};
 
 fn opts() -> McapOptions {
     McapOptions {
@@ -30,7 +30,9 @@ fn attempt(limit: usize, steps: &[Step]) -> Option<RecordError> {
         // Every later call is an error too, and none panics.
         let s = steps[0].sample();
         assert!(rec.record(&s).is_err());
-        assert!(rec.log(0.0, record::LogLevel::Info, "after").is_err());
+        assert!(rec
+            .log(0.0, singular_record::LogLevel::Info, "after")
+            .is_err());
         assert!(rec.finish().is_err());
     }
     drop(rec);

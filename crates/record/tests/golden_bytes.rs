@@ -2,7 +2,7 @@
 //! must equal the committed files in `tests/fixtures/` byte for byte, and a long run in 1 MiB
 //! chunks (each larger than the vendored mcap's 128 KiB zstd staging buffer) must have the
 //! committed length and FNV-1a digest. A deliberate format change
-//! re-blesses them with `SINGULAR_BLESS=1 cargo test -p record --test golden_bytes` (and bumps
+//! re-blesses them with `SINGULAR_BLESS=1 cargo test -p singular-record --test golden_bytes` (and bumps
 //! `schemas::SCHEMA_VERSION` when a topic, series or unit changed).
 
 mod common;
@@ -10,7 +10,7 @@ mod common;
 use std::path::PathBuf;
 
 use common::*;
-use record::{McapOptions, RecordRate};
+use singular_record::{McapOptions, RecordRate};
 
 fn check(name: &str, options: McapOptions) {
     let bytes = record_to_vec(&run(240, 0.001), options);

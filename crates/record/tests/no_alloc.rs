@@ -10,7 +10,7 @@ use std::io::Cursor;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use common::*;
-use record::{McapOptions, McapRecorder, Recorder};
+use singular_record::{McapOptions, McapRecorder, Recorder};
 
 struct Counting;
 static ALL: AtomicU64 = AtomicU64::new(0);

@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use record::{partial_path, McapOptions, McapRecorder, Recorder};
+use singular_record::{partial_path, McapOptions, McapRecorder, Recorder};
 
 fn tmpdir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("record-{tag}-{}", std::process::id()));
@@ -51,7 +51,7 @@ fn dropped_recorder_leaves_a_complete_partial() {
 fn missing_directory_is_an_io_error() {
     let path = std::env::temp_dir().join("record-no-such-dir-xyz/run.mcap");
     match McapRecorder::create(&path, McapOptions::default()) {
-        Err(record::RecordError::Io { op, path: p, .. }) => {
+        Err(singular_record::RecordError::Io { op, path: p, .. }) => {
             assert_eq!(op, "create");
             assert_eq!(p, partial_path(&path));
         }

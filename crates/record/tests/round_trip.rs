@@ -12,8 +12,8 @@ use common::*;
 use foxglove::schemas::{FrameTransforms, Log, PointCloud, SceneUpdate};
 use foxglove::{Decode, Encode};
 use nalgebra::Isometry3;
-use record::schemas::*;
-use record::{LogLevel, McapOptions, McapRecorder, RecordError, RecordRate, Recorder};
+use singular_record::schemas::*;
+use singular_record::{LogLevel, McapOptions, McapRecorder, RecordError, RecordRate, Recorder};
 
 const N: usize = 200;
 const DT: f64 = 0.001;
@@ -640,7 +640,10 @@ fn unit_recorder_is_a_no_op() {
     let steps = run(5, DT);
     let mut rec = ();
     drive(&mut rec, &steps).unwrap();
-    assert_eq!(rec.finish().unwrap(), record::RecordSummary::default());
+    assert_eq!(
+        rec.finish().unwrap(),
+        singular_record::RecordSummary::default()
+    );
     // And through a trait object.
     let mut boxed: Box<dyn Recorder> = Box::new(());
     drive(&mut boxed, &steps).unwrap();

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::Command;
 
 use common::*;
-use record::{McapOptions, McapRecorder, Recorder};
+use singular_record::{McapOptions, McapRecorder, Recorder};
 use singular_tests::{python_with, target_dir};
 
 #[test]

@@ -8,15 +8,15 @@ use std::io::Cursor;
 use std::num::NonZeroU32;
 
 use common::*;
-use record::{McapOptions, McapRecorder, RecordRate, Recorder};
+use singular_record::{McapOptions, McapRecorder, RecordRate, Recorder};
 
 fn record_asking_first(
     steps: &[Step],
     options: McapOptions,
-) -> (Vec<u8>, record::RecordSummary, usize) {
+) -> (Vec<u8>, singular_record::RecordSummary, usize) {
     let mut rec = McapRecorder::new(Cursor::new(Vec::new()), options).expect("new");
     rec.begin(&header()).unwrap();
-    rec.log(0.0, record::LogLevel::Info, "mode: tracking")
+    rec.log(0.0, singular_record::LogLevel::Info, "mode: tracking")
         .unwrap();
     let mut built = 0;
     for (k, s) in steps.iter().enumerate() {
@@ -25,7 +25,7 @@ fn record_asking_first(
             rec.record(&s.sample()).unwrap();
         }
         if k == steps.len() / 3 {
-            rec.log(s.t, record::LogLevel::Warning, "mode: damped")
+            rec.log(s.t, singular_record::LogLevel::Warning, "mode: damped")
                 .unwrap();
         }
     }

@@ -1,15 +1,15 @@
-//! Loads a URDF and prints the model summary or the error: `cargo run -p robot_model --example check_urdf -- FILE [TIP]`.
+//! Loads a URDF and prints the model summary or the error: `cargo run -p singular-model --example check_urdf -- FILE [TIP]`.
 fn main() {
     let mut args = std::env::args().skip(1);
     let Some(path) = args.next() else {
         eprintln!("usage: check_urdf FILE [TIP]");
         std::process::exit(2);
     };
-    let opts = robot_model::ModelOptions {
+    let opts = singular_model::ModelOptions {
         tip: args.next(),
         ..Default::default()
     };
-    match robot_model::RobotModel::from_file(&path, &opts) {
+    match singular_model::RobotModel::from_file(&path, &opts) {
         Ok(m) => println!(
             "{}: {} dof, tip {}, reach {:.4} m",
             m.name(),

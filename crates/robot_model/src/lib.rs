@@ -4,7 +4,7 @@
 //! quantity lives in data structs of the `kinematics` crate, sized from the model.
 //!
 //! ```
-//! use robot_model::{sample, RobotModel};
+//! use singular_model::{sample, RobotModel};
 //! let model: RobotModel = sample::planar_2r();
 //! assert_eq!(model.dof(), 2);
 //! assert_eq!(model.link(model.tip()).name, "tool");

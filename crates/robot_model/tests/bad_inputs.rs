@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robot_model::{ModelOptions, PackagePath, UrdfSource};
+use singular_model::{ModelOptions, PackagePath, UrdfSource};
 
 #[test]
 fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
@@ -41,7 +41,7 @@ fn every_bad_urdf_is_rejected_with_a_named_one_line_error() {
             let mut src = UrdfSource::from_file(&path)?;
             let model = src.compile(&opts)?;
             src.resolve_collision_meshes(&PackagePath::default())?;
-            Ok::<_, robot_model::ModelError>(model)
+            Ok::<_, singular_model::ModelError>(model)
         });
         let err = match result {
             Err(_) => panic!("{file}: loader panicked"),

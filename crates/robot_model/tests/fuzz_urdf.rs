@@ -9,7 +9,7 @@
 //! CI runs 2,000 cases; the long campaign prints one line with its count and outcome:
 //!
 //! ```sh
-//! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p robot_model --test fuzz_urdf -- --nocapture
+//! SINGULAR_FUZZ_CASES=1000000 cargo test --release -p singular-model --test fuzz_urdf -- --nocapture
 //! ```
 //!
 //! (`SINGULAR_FUZZ_SECONDS=<s>` stops at a wall-clock budget and reports the count run.)
@@ -22,7 +22,7 @@ use std::time::Instant;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use robot_model::{ModelOptions, PackagePath, UrdfSource, MAX_LINKS};
+use singular_model::{ModelOptions, PackagePath, UrdfSource, MAX_LINKS};
 
 /// A seed: a URDF, its tip, and the off-chain joints the fuzzer locks at random values.
 struct Seed {
@@ -264,7 +264,7 @@ fn mutated_urdf_never_panics() {
             let model = src.compile(&options)?;
             compiled.set(compiled.get() + 1);
             let n = src.resolve_collision_meshes(&package_path)?;
-            Ok::<_, robot_model::ModelError>((model, n, src))
+            Ok::<_, singular_model::ModelError>((model, n, src))
         }));
         prop_assert!(result.is_ok(), "loader panicked");
         match result {
@@ -303,7 +303,9 @@ fn mutated_urdf_never_panics() {
                 prop_assert!(model.reach().is_finite(), "reach {}", model.reach());
                 for link in &src.robot.links {
                     for c in &link.collision {
-                        if let robot_model::urdf_rs::Geometry::Mesh { filename, .. } = &c.geometry {
+                        if let singular_model::urdf_rs::Geometry::Mesh { filename, .. } =
+                            &c.geometry
+                        {
                             prop_assert!(
                                 Path::new(filename).is_file(),
                                 "resolved mesh {filename} is not a file"

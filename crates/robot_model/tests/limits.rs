@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use robot_model::{ModelError, ModelOptions, RobotModel, MAX_DEPTH, MAX_LINKS, MAX_URDF_BYTES};
+use singular_model::{ModelError, ModelOptions, RobotModel, MAX_DEPTH, MAX_LINKS, MAX_URDF_BYTES};
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("robot-model-limits-{}", std::process::id()));
@@ -75,7 +75,7 @@ fn ten_thousand_links_are_refused_and_the_limit_itself_loads() {
         .expect("a chain at the limit loads");
     assert_eq!(m.dof(), MAX_LINKS - 1);
     // an already parsed robot is held to the same limit
-    let robot = robot_model::urdf_rs::read_from_string(&chain(MAX_LINKS + 1)).unwrap();
+    let robot = singular_model::urdf_rs::read_from_string(&chain(MAX_LINKS + 1)).unwrap();
     let e = RobotModel::from_urdf(&robot, "parsed.urdf", &ModelOptions::default()).unwrap_err();
     one_line_naming(&e, "parsed.urdf", "more than the limit");
 }

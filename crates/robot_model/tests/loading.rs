@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use robot_model::{sample, JointKind, ModelOptions, RobotModel};
+use singular_model::{sample, JointKind, ModelOptions, RobotModel};
 
 fn robots() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots")

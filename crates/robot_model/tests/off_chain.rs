@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use robot_model::{resolve_uri, ModelOptions, PackagePath, RobotModel, UrdfSource};
+use singular_model::{resolve_uri, ModelOptions, PackagePath, RobotModel, UrdfSource};
 
 const TREE: &str = r#"<robot name="gripper_arm">
   <link name="world"/>
@@ -178,7 +178,7 @@ fn collision_meshes_are_resolved_in_the_parse_and_left_alone_in_the_text() {
     );
     let finger = src.robot.links.iter().find(|l| l.name == "finger").unwrap();
     match &finger.collision[0].geometry {
-        robot_model::urdf_rs::Geometry::Mesh { filename, .. } => {
+        singular_model::urdf_rs::Geometry::Mesh { filename, .. } => {
             assert!(std::path::Path::new(filename).is_file(), "{filename}")
         }
         other => panic!("{other:?}"),

@@ -3,7 +3,7 @@
 //! `package:///` URIs with an extra slash, and binary STL meshes with a `solid` header (in the sim
 //! crate); while unphysical moving bodies stay errors that name the link.
 
-use robot_model::{ModelOptions, RobotModel};
+use singular_model::{ModelOptions, RobotModel};
 
 fn arm(base_inertia: &str, a_inertia: &str, sensor_inertia: &str, material: &str) -> String {
     format!(
@@ -98,16 +98,16 @@ fn a_package_uri_with_an_extra_slash_resolves_like_the_plain_one() {
     std::fs::create_dir_all(root.join("my_robot/urdf")).unwrap();
     std::fs::write(root.join("my_robot/meshes/a.stl"), "solid a\nendsolid a\n").unwrap();
     let urdf = root.join("my_robot/urdf/r.urdf");
-    let none = robot_model::PackagePath {
+    let none = singular_model::PackagePath {
         dirs: Vec::new(),
         ros_package_path: false,
     };
-    let plain = robot_model::resolve_uri("package://my_robot/meshes/a.stl", Some(&urdf), &none);
-    let extra = robot_model::resolve_uri("package:///my_robot/meshes/a.stl", Some(&urdf), &none);
+    let plain = singular_model::resolve_uri("package://my_robot/meshes/a.stl", Some(&urdf), &none);
+    let extra = singular_model::resolve_uri("package:///my_robot/meshes/a.stl", Some(&urdf), &none);
     assert_eq!(plain.clone().unwrap(), extra.unwrap());
     assert!(plain.unwrap().is_file());
     // still no package name at all is an error
-    let err = robot_model::resolve_uri("package:///", Some(&urdf), &none).unwrap_err();
+    let err = singular_model::resolve_uri("package:///", Some(&urdf), &none).unwrap_err();
     assert!(err.contains("not of the form package://name/path"), "{err}");
     std::fs::remove_dir_all(&root).ok();
 }

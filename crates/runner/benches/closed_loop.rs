@@ -1,5 +1,5 @@
 //! The closed loop of one 1 kHz control tick on the NTU arm (`robots/ntu_arm/ntu_arm.urdf`,
-//! offset variant) in rapier, with the pieces `runner::run_one` uses (crates/runner/src/run.rs):
+//! offset variant) in rapier, with the pieces `singular_runner::run_one` uses (crates/runner/src/run.rs):
 //! `read_state` → `ControlStack::tick` (kinematics, analysis, `osc_type2` step) → `apply` →
 //! rapier step (4 substeps, the default) → contacts → `RecordingSampler` → record.
 //!
@@ -24,22 +24,24 @@
 //!
 //! At the end it prints the medians and "everything but the rapier step adds X % to it", both
 //! from the medians and summed within the same ticks (robust to load drift between runs).
-//! `cargo bench -p runner --bench closed_loop`.
+//! `cargo bench -p singular-runner --bench closed_loop`.
 
 use std::hint::black_box;
 use std::io::Cursor;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use controllers::{ControlStack, ControllerSpec, Trajectory};
 use criterion::{criterion_group, criterion_main, Criterion};
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
-use record::{
+use singular_control::{ControlStack, ControllerSpec, Trajectory};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_record::{
     FrameEdge, HealthCounters, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
 };
-use runner::{collect_arm_contacts, prepare, RecordingSampler, Scenario, ShapeSpec, StepView};
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_runner::{
+    collect_arm_contacts, prepare, RecordingSampler, Scenario, ShapeSpec, StepView,
+};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 const FREE: &str = r#"
 version = 1
@@ -159,20 +161,20 @@ impl Loop {
             .collect();
         for (i, o) in s.obstacles.iter().enumerate() {
             let shape = match &o.shape {
-                ShapeSpec::Box { half_extents: h } => sim::Shape::Box {
+                ShapeSpec::Box { half_extents: h } => singular_sim::Shape::Box {
                     half_extents: nalgebra::Vector3::new(h[0], h[1], h[2]),
                 },
                 ShapeSpec::Cylinder {
                     radius,
                     half_height,
-                } => sim::Shape::Cylinder {
+                } => singular_sim::Shape::Cylinder {
                     radius: *radius,
                     half_height: *half_height,
                 },
-                ShapeSpec::Sphere { radius } => sim::Shape::Sphere { radius: *radius },
+                ShapeSpec::Sphere { radius } => singular_sim::Shape::Sphere { radius: *radius },
             };
             let pose = Isometry3::translation(o.position[0], o.position[1], o.position[2]);
-            env.add_obstacle(&sim::Obstacle {
+            env.add_obstacle(&singular_sim::Obstacle {
                 shape,
                 pose,
                 friction: o.friction,
@@ -184,11 +186,11 @@ impl Loop {
         env.set_state(&p.q0, &DVector::zeros(n)).expect("state");
         let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
         env.read_state(&mut q, &mut qd);
-        let stack = runner::build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
+        let stack = singular_runner::build_stack(&s, &p, "osc_type2", spec, &q).expect("stack");
         let m = stack.analysis().report.raw.sigma.len();
         let header = RecordingHeader {
             urdf_text: p.urdf.text.clone(),
-            env_urdf_text: runner::obstacles_urdf(&s),
+            env_urdf_text: singular_runner::obstacles_urdf(&s),
             joint_names: model.joint_names().map(str::to_string).collect(),
             link_names: links.iter().map(|l| l.name.clone()).collect(),
             frames,
@@ -234,7 +236,10 @@ impl Loop {
             self.health.saturations += 1;
         }
         // actuate
-        let act = self.env.apply(sim::solution_command(sol)).expect("apply");
+        let act = self
+            .env
+            .apply(singular_sim::solution_command(sol))
+            .expect("apply");
         if act.clamped > 0 {
             self.health.saturations += 1;
         }
@@ -279,7 +284,7 @@ impl Loop {
     }
 
     /// The recording block of `run_one`: the runner's sampler → one MCAP sample.
-    fn record_sample(&mut self, t: f64, status: controllers::Status, which: usize) {
+    fn record_sample(&mut self, t: f64, status: singular_control::Status, which: usize) {
         let stack = &self.stack;
         let reference = stack.goal().sample(t);
         let sol = stack.solution();
@@ -403,8 +408,9 @@ fn closed_loop(c: &mut Criterion) {
 /// not a repeated one. The reference is a 5 cm line over the same 1 s.
 fn controller_steps(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ntu_arm/ntu_arm.urdf");
-    let model = robot_model::RobotModel::from_file(path, &robot_model::ModelOptions::default())
-        .expect("model");
+    let model =
+        singular_model::RobotModel::from_file(path, &singular_model::ModelOptions::default())
+            .expect("model");
     let q0 = DVector::from_vec(vec![0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);
     let dir = DVector::from_vec(vec![0.8, -0.5, 0.9, 0.6, -1.0, 0.7]);
     let w = 2.0 * std::f64::consts::PI;
@@ -418,7 +424,7 @@ fn controller_steps(c: &mut Criterion) {
     update_kinematics(&model, &mut kin, &states[0].0, &states[0].1);
     // a world-frame line 5 cm along x from the tip position at the start
     let p = kin.world_from_tip.translation.vector;
-    let spec: controllers::GoalSpec = toml::from_str(&format!(
+    let spec: singular_control::GoalSpec = toml::from_str(&format!(
         "kind = \"line\"\nto = [{}, {}, {}]\nduration = 1.0",
         p.x + 0.05,
         p.y,

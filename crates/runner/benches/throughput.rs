@@ -4,13 +4,13 @@
 //! same scenario cut to one step: parsing, model, rapier world, controller, buffers) against
 //! the cost of a 2 s scenario.
 //!
-//! `cargo bench -p runner --bench throughput [-- repeats]` (default 1 pass over the jobs).
+//! `cargo bench -p singular-runner --bench throughput [-- repeats]` (default 1 pass over the jobs).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use runner::{build_stack, prepare, run_one, RunOptions, Scenario};
+use singular_runner::{build_stack, prepare, run_one, RunOptions, Scenario};
 
 struct Job {
     scenario: Scenario,

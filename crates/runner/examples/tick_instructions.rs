@@ -4,7 +4,7 @@
 //! of each status, so two builds can be checked for identical results as well.
 //!
 //! ```sh
-//! cargo build --release -p runner --example tick_instructions
+//! cargo build --release -p singular-runner --example tick_instructions
 //! for n in 1000 3000; do valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.$n \
 //!   target/release/examples/tick_instructions $n osc_type2 trajectory; done
 //! # instructions per tick = (total at 3000 − total at 1000) / 2000
@@ -19,17 +19,27 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use controllers::{ControlStack, ControllerSpec, GoalSpec};
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
+use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
+
+const USAGE: &str = "usage: tick_instructions N KIND trajectory|fixed";
+
+/// Prints the usage and exits 2.
+fn usage_exit() -> ! {
+    eprintln!("{USAGE}");
+    std::process::exit(2)
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let usage = "usage: tick_instructions N KIND trajectory|fixed";
-    let n: usize = args.next().and_then(|s| s.parse().ok()).expect(usage);
-    let kind = args.next().expect(usage);
-    let mode = args.next().expect(usage);
+    let n: usize = args
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| usage_exit());
+    let kind = args.next().unwrap_or_else(|| usage_exit());
+    let mode = args.next().unwrap_or_else(|| usage_exit());
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let (urdf, states) = match mode.as_str() {
         "trajectory" => {
@@ -49,7 +59,7 @@ fn main() {
             let qd = DVector::from_vec(vec![0.1, -0.2, 0.3, 0.1, -0.1, 0.2]);
             ("robots/ntu_arm/ntu_arm_ideal.urdf", vec![(q, qd)])
         }
-        _ => panic!("{usage}"),
+        _ => usage_exit(),
     };
     let model = RobotModel::from_file(root.join(urdf), &ModelOptions::default()).expect("model");
     let mut kin = KinematicsData::new(&model);
@@ -65,7 +75,10 @@ fn main() {
     .expect("goal");
     let goal = goal.build(&model, &kin.world_from_tip).expect("goal");
     let ctrl = ControllerSpec::default_for(&kind)
-        .expect("kind")
+        .unwrap_or_else(|| {
+            eprintln!("unknown controller kind `{kind}`");
+            usage_exit()
+        })
         .build(&model)
         .expect("build");
     let mut stack = ControlStack::new(&model, ctrl, goal, 1e-3).expect("stack");

@@ -13,7 +13,7 @@
 
 use std::path::{Path, PathBuf};
 
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 use crate::{RunnerError, Scenario};
 

@@ -1,7 +1,7 @@
 //! Scenarios and the closed loop that runs them, plus reports and singularity maps.
 //!
 //! One control step, in order (each a named stage of another crate):
-//! `env.read_state` (q, q̇) → `controllers::ControlStack::tick` (kinematics, singularity
+//! `env.read_state` (q, q̇) → `singular_control::ControlStack::tick` (kinematics, singularity
 //! analysis, controller step: command, status) → `env.apply` → `env.step` → the observers
 //! (summary and trace, contacts, `Recorder::record`, which observes only).
 #![warn(missing_docs)]
@@ -63,13 +63,13 @@ pub enum RunnerError {
     },
     /// The robot does not load.
     #[error(transparent)]
-    Model(#[from] robot_model::ModelError),
+    Model(#[from] singular_model::ModelError),
     /// The simulator failed.
     #[error("simulator: {0}")]
-    Sim(#[from] sim::SimError),
+    Sim(#[from] singular_sim::SimError),
     /// The recording failed.
     #[error("recording: {0}")]
-    Record(#[from] record::RecordError),
+    Record(#[from] singular_record::RecordError),
     /// An output file could not be written.
     #[error("{path}: cannot write: {message}")]
     Output {

@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::DVector;
 use plotters::prelude::*;
-use robot_model::RobotModel;
-use singularity::{analyze, AnalysisParams, Factor, Region, SingularityData, TaskSpace};
+use singular_analysis::{analyze, AnalysisParams, Factor, Region, SingularityData, TaskSpace};
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::RunnerError;
 

@@ -1,19 +1,19 @@
-//! The observers of a run: what `run_one` does around each [`controllers::ControlStack::tick`]
+//! The observers of a run: what `run_one` does around each [`singular_control::ControlStack::tick`]
 //! besides actuating. Each is sized once before the loop and allocates nothing per step.
 //!
 //! - [`SummaryObserver`]: the metrics of the summary, the mode changes and the per-step trace;
-//! - [`RecordingSampler`]: one [`record::Sample`] per step, frames from our own kinematics of
+//! - [`RecordingSampler`]: one [`singular_record::Sample`] per step, frames from our own kinematics of
 //!   the measured q.
 
-use controllers::{CommandKind, ModeTracker, Solution, Transition};
-use kinematics::{world_from_link, KinematicsData};
 use nalgebra::{DVector, Isometry3, Vector3};
-use record::{
+use singular_analysis::{Region, SingularityReport};
+use singular_control::{CommandKind, ModeTracker, Solution, Transition};
+use singular_kinematics::{world_from_link, KinematicsData};
+use singular_model::RobotModel;
+use singular_record::{
     ContactSample, HealthCounters, RecordError, Recorder, RecordingHeader, Sample,
     SingularitySample, TrackingError,
 };
-use robot_model::RobotModel;
-use singularity::{Region, SingularityReport};
 
 use crate::trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
 
@@ -138,7 +138,10 @@ impl SummaryObserver {
 
 /// Contacts of the arm's links after a step: their summed normal force, and (up to the
 /// sample buffer's capacity) the contact samples for the recording.
-pub fn collect_arm_contacts(contacts: &[sim::Contact], out: &mut Vec<ContactSample>) -> f64 {
+pub fn collect_arm_contacts(
+    contacts: &[singular_sim::Contact],
+    out: &mut Vec<ContactSample>,
+) -> f64 {
     let mut force_sum = 0.0;
     out.clear();
     for c in contacts {
@@ -184,7 +187,7 @@ pub struct StepView<'a> {
     /// Tool position and orientation error (m, rad), world frame.
     pub error: (Vector3<f64>, Vector3<f64>),
     /// The controller's status.
-    pub status: controllers::Status,
+    pub status: singular_control::Status,
     /// Health counters so far.
     pub health: HealthCounters,
 }

@@ -5,15 +5,15 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use controllers::{ControlStack, ControllerSpec};
-use kinematics::{
+use nalgebra::DVector;
+use serde::Serialize;
+use singular_analysis::{analyze, AnalysisParams, SingularityData};
+use singular_control::{ControlStack, ControllerSpec};
+use singular_kinematics::{
     bias_acceleration, coriolis_and_gravity, forward_kinematics, mass_matrix, rnea, tip_jacobian,
     update_kinematics, DynamicsData, KinematicsData,
 };
-use nalgebra::DVector;
-use robot_model::{RobotModel, UrdfSource};
-use serde::Serialize;
-use singularity::{analyze, AnalysisParams, SingularityData};
+use singular_model::{RobotModel, UrdfSource};
 
 use crate::RunnerError;
 
@@ -143,12 +143,12 @@ pub fn quick_bench(
         coriolis_and_gravity(model, &kin, &mut dy, black_box(&qd))
     }));
     let params = AnalysisParams::for_model(model);
-    let mut sdata = SingularityData::new(model, singularity::TaskSpace::full());
+    let mut sdata = SingularityData::new(model, singular_analysis::TaskSpace::full());
     update_kinematics(model, &mut kin, &q, &qd);
     out.stages.push(time("singularity_analysis", budget_s, || {
         analyze(model, &kin, &params, &mut sdata)
     }));
-    let goal_spec: controllers::GoalSpec =
+    let goal_spec: singular_control::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| RunnerError::Invalid {
             field: "bench goal".into(),
             message: e.to_string(),
@@ -187,15 +187,16 @@ pub fn quick_bench(
         }
     }
     // engines
-    let mut ideal = sim::IdealEnv::new(model, &sim::IdealOptions::default())?;
-    sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
+    let mut ideal = singular_sim::IdealEnv::new(model, &singular_sim::IdealOptions::default())?;
+    singular_sim::Environment::set_state(&mut ideal, &q, &DVector::zeros(n))?;
     out.push_fallible("ideal_step (RK4)", budget_s, || {
-        sim::Environment::step(&mut ideal).map(drop)
+        singular_sim::Environment::step(&mut ideal).map(drop)
     });
-    let mut rapier = sim::RapierEnv::new(&urdf.robot, model, &sim::RapierOptions::default())?;
-    sim::Environment::set_state(&mut rapier, &q, &DVector::zeros(n))?;
+    let mut rapier =
+        singular_sim::RapierEnv::new(&urdf.robot, model, &singular_sim::RapierOptions::default())?;
+    singular_sim::Environment::set_state(&mut rapier, &q, &DVector::zeros(n))?;
     out.push_fallible("rapier_step (free)", budget_s, || {
-        sim::Environment::step(&mut rapier).map(drop)
+        singular_sim::Environment::step(&mut rapier).map(drop)
     });
     crate::quickbench_record::record_sample(model, budget_s, &mut out.stages)?;
     crate::quickbench_engine::engine_stages(urdf, model, budget_s, &mut out)?;

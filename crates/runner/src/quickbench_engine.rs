@@ -4,12 +4,12 @@
 
 use std::hint::black_box;
 
-use controllers::{ControlStack, ControllerSpec};
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
-use robot_model::{RobotModel, UrdfSource};
-use sim::{Environment, Obstacle, RapierEnv, RapierOptions};
-use singularity::{svd_into, Svd};
+use singular_analysis::{svd_into, Svd};
+use singular_control::{ControlStack, ControllerSpec};
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::{RobotModel, UrdfSource};
+use singular_sim::{Environment, Obstacle, RapierEnv, RapierOptions};
 
 use crate::quickbench::{time, QuickBench};
 use crate::RunnerError;
@@ -97,7 +97,7 @@ pub(crate) fn engine_stages(
     let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
     env.set_state(&q_hold, &zero)?;
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
-    let goal_spec: controllers::GoalSpec =
+    let goal_spec: singular_control::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| invalid("bench goal", e))?;
     let mut stack = match ControlStack::from_specs(model, &spec, &goal_spec, &q_hold, 1e-3) {
         Ok(stack) => stack,
@@ -109,7 +109,7 @@ pub(crate) fn engine_stages(
     let mut t = 0.0;
     out.push_fallible("closed_loop_tick", budget_s, || {
         env.read_state(&mut q, &mut qd);
-        env.apply(sim::solution_command(stack.tick(t, &q, &qd)))?;
+        env.apply(singular_sim::solution_command(stack.tick(t, &q, &qd)))?;
         t += 1e-3;
         black_box(env.step()).map(drop)
     });

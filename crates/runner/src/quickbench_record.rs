@@ -12,11 +12,11 @@ use std::io::Cursor;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use record::{
+use singular_model::RobotModel;
+use singular_record::{
     FrameEdge, McapOptions, McapRecorder, Recorder, RecordingHeader, Sample, SingularitySample,
     TrackingError,
 };
-use robot_model::RobotModel;
 
 use crate::quickbench::{time, BenchLine};
 use crate::RunnerError;

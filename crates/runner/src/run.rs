@@ -2,19 +2,19 @@
 //! sense → kinematics → analysis → control → actuate → step → record.
 //!
 //! About 520 lines: preparing a run (model, IK start, environment, recorder) and the loop that
-//! drives [`controllers::ControlStack`] share the scenario's error context; the loop itself is
+//! drives [`singular_control::ControlStack`] share the scenario's error context; the loop itself is
 //! `run_one` (about 150 lines), the per-step tick is the stack's.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use controllers::{world_from_tip_at, ControlStack, StackError, Trajectory};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use record::{
+use singular_control::{world_from_tip_at, ControlStack, StackError, Trajectory};
+use singular_model::{ModelOptions, RobotModel, UrdfSource};
+use singular_record::{
     FrameEdge, LogLevel, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
 };
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
 
 use crate::observe::{collect_arm_contacts, RecordingSampler, StepView, SummaryObserver};
 use crate::scenario::{Engine, Scenario, ShapeSpec};
@@ -73,7 +73,7 @@ pub struct Prepared {
 
 /// Parses the URDF once and builds the model and the initial state.
 pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
-    let in_scenario = |e: robot_model::ModelError| RunnerError::Scenario {
+    let in_scenario = |e: singular_model::ModelError| RunnerError::Scenario {
         file: s.source.display().to_string(),
         message: format!("robot.urdf: {e}"),
     };
@@ -115,8 +115,12 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, RunnerError> {
             Translation3::from(r.position),
             UnitQuaternion::from_rotation_matrix(&r.rotation),
         );
-        let (q, residual) =
-            kinematics::solve_ik_multistart(&model, &target, &q0, s.robot.task.task_space().rows);
+        let (q, residual) = singular_kinematics::solve_ik_multistart(
+            &model,
+            &target,
+            &q0,
+            s.robot.task.task_space().rows,
+        );
         if !(residual < 1e-6) {
             return Err(RunnerError::Scenario {
                 file: s.source.display().to_string(),
@@ -199,41 +203,46 @@ pub fn obstacles_urdf(s: &Scenario) -> Option<String> {
     Some(u)
 }
 
-fn build_env(s: &Scenario, p: &Prepared) -> Result<Box<dyn sim::Environment>, RunnerError> {
+fn build_env(
+    s: &Scenario,
+    p: &Prepared,
+) -> Result<Box<dyn singular_sim::Environment>, RunnerError> {
     let zeros = DVector::zeros(p.model.dof());
-    let mut env: Box<dyn sim::Environment> = match s.sim.engine {
-        Engine::Ideal => Box::new(sim::IdealEnv::new(
+    let mut env: Box<dyn singular_sim::Environment> = match s.sim.engine {
+        Engine::Ideal => Box::new(singular_sim::IdealEnv::new(
             &p.model,
-            &sim::IdealOptions {
+            &singular_sim::IdealOptions {
                 dt: s.sim.dt,
                 ..Default::default()
             },
         )?),
         Engine::Rapier => {
-            let mut opts = sim::RapierOptions {
+            let mut opts = singular_sim::RapierOptions {
                 dt: s.sim.dt,
                 ..Default::default()
             };
             opts.arm.mesh_collision = match s.robot.mesh_collision {
-                crate::scenario::MeshCollisionSpec::ConvexHull => sim::MeshCollision::ConvexHull,
-                crate::scenario::MeshCollisionSpec::Trimesh => sim::MeshCollision::TriMesh,
+                crate::scenario::MeshCollisionSpec::ConvexHull => {
+                    singular_sim::MeshCollision::ConvexHull
+                }
+                crate::scenario::MeshCollisionSpec::Trimesh => singular_sim::MeshCollision::TriMesh,
             };
-            let mut env = sim::RapierEnv::new(&p.urdf.robot, &p.model, &opts)?;
+            let mut env = singular_sim::RapierEnv::new(&p.urdf.robot, &p.model, &opts)?;
             for o in &s.obstacles {
                 let shape = match &o.shape {
-                    ShapeSpec::Box { half_extents: h } => sim::Shape::Box {
+                    ShapeSpec::Box { half_extents: h } => singular_sim::Shape::Box {
                         half_extents: Vector3::new(h[0], h[1], h[2]),
                     },
                     ShapeSpec::Cylinder {
                         radius,
                         half_height,
-                    } => sim::Shape::Cylinder {
+                    } => singular_sim::Shape::Cylinder {
                         radius: *radius,
                         half_height: *half_height,
                     },
-                    ShapeSpec::Sphere { radius } => sim::Shape::Sphere { radius: *radius },
+                    ShapeSpec::Sphere { radius } => singular_sim::Shape::Sphere { radius: *radius },
                 };
-                env.add_obstacle(&sim::Obstacle {
+                env.add_obstacle(&singular_sim::Obstacle {
                     shape,
                     pose: obstacle_pose(&o.position, &o.rpy_deg),
                     friction: o.friction,
@@ -250,7 +259,7 @@ fn header(
     s: &Scenario,
     p: &Prepared,
     label: &str,
-    spec: &controllers::ControllerSpec,
+    spec: &singular_control::ControllerSpec,
     m: usize,
 ) -> (RecordingHeader, Vec<Isometry3<f64>>) {
     let links = p.model.links();
@@ -318,7 +327,7 @@ pub fn build_stack(
     s: &Scenario,
     p: &Prepared,
     label: &str,
-    spec: &controllers::ControllerSpec,
+    spec: &singular_control::ControllerSpec,
     q0: &DVector<f64>,
 ) -> Result<ControlStack, RunnerError> {
     ControlStack::from_specs(&p.model, spec, &s.goal, q0, s.sim.dt).map_err(|e| match e {
@@ -410,7 +419,7 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             let _ = recorder.log(t, LogLevel::Info, &log_line);
         }
         // actuate
-        match env.apply(sim::solution_command(sol)) {
+        match env.apply(singular_sim::solution_command(sol)) {
             Ok(act) if act.clamped > 0 => obs.clamped(),
             Ok(_) => {}
             Err(e) => {
@@ -524,8 +533,8 @@ pub fn recording_path(template: &Path, label: &str) -> PathBuf {
 }
 
 /// Whether a status is a singularity-handling mode (shaded in plots; exit errors measured).
-pub fn is_handling(status: controllers::Status) -> bool {
-    use controllers::Status::*;
+pub fn is_handling(status: singular_control::Status) -> bool {
+    use singular_control::Status::*;
     matches!(
         status.mode(),
         NearSingular

@@ -47,9 +47,9 @@ pub struct Scenario {
     /// Engine and timing.
     pub sim: SimSpec,
     /// The reference.
-    pub goal: controllers::GoalSpec,
+    pub goal: singular_control::GoalSpec,
     /// Controllers to run, by label (a label is the name in tables, plots and `--controller`).
-    pub controllers: BTreeMap<String, controllers::ControllerSpec>,
+    pub controllers: BTreeMap<String, singular_control::ControllerSpec>,
     /// Static obstacles (rapier engine only).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
@@ -72,7 +72,7 @@ pub struct Scenario {
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// URDF path, relative to the scenario file, or a `package://name/...` URI found through
-    /// the package search path (`robot_model::resolve_uri`: the scenario's directory and its
+    /// the package search path (`singular_model::resolve_uri`: the scenario's directory and its
     /// parents, `package_path`, `--package-path`, `ROS_PACKAGE_PATH`).
     pub urdf: PathBuf,
     /// Tip link (default: end of the single chain).
@@ -90,7 +90,7 @@ pub struct RobotSpec {
     pub mesh_collision: MeshCollisionSpec,
     /// Task rows: `full` (6) or `planar` (x, y, yaw).
     #[serde(default)]
-    pub task: controllers::TaskSelection,
+    pub task: singular_control::TaskSelection,
 }
 
 /// How collision meshes become shapes.
@@ -530,7 +530,7 @@ impl Scenario {
                 ));
             }
         }
-        let statuses = controllers::Status::ALL.map(|s| s.name());
+        let statuses = singular_control::Status::ALL.map(|s| s.name());
         let named = e
             .must_handle
             .iter()
@@ -586,9 +586,9 @@ impl Scenario {
 
     /// The package search path: `robot.package_path` resolved against the scenario's
     /// directory, then `ROS_PACKAGE_PATH`.
-    pub fn package_path(&self) -> robot_model::PackagePath {
+    pub fn package_path(&self) -> singular_model::PackagePath {
         let dir = self.source.parent().unwrap_or(Path::new("."));
-        robot_model::PackagePath::new(
+        singular_model::PackagePath::new(
             self.robot
                 .package_path
                 .iter()
@@ -610,7 +610,7 @@ impl Scenario {
         if !uri.starts_with("package://") {
             return Ok(self.urdf_path());
         }
-        robot_model::resolve_uri(&uri, Some(&self.source), &self.package_path())
+        singular_model::resolve_uri(&uri, Some(&self.source), &self.package_path())
             .map_err(|m| self.err("robot.urdf", m))
     }
 

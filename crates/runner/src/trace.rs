@@ -7,7 +7,7 @@ use serde::Serialize;
 pub struct ModeChange {
     /// Simulation time (s).
     pub t: f64,
-    /// Status before ([`controllers::Status::name`]).
+    /// Status before ([`singular_control::Status::name`]).
     pub from: &'static str,
     /// Status after.
     pub to: &'static str,

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use runner::suite::{
+use singular_runner::suite::{
     controller_set, generate, parse_sweep, read_results, run_units, suite_report, Family, Manifest,
     Shard, SuiteConfig,
 };
@@ -41,18 +41,19 @@ fn generation_is_fixed_by_the_seed_and_every_start_is_reachable() {
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.text, y.text, "{} differs between two generations", x.name);
         // the start solved by IK from the file's own text (start_on_goal)
-        let s = runner::Scenario::from_str(
+        let s = singular_runner::Scenario::from_str(
             &format!(
                 "{}\n[controllers.c]\nkind = \"osc_svf\"\n",
                 x.text.replace(
-                    runner::suite::ROBOTS_PLACEHOLDER,
+                    singular_runner::suite::ROBOTS_PLACEHOLDER,
                     &robots().display().to_string()
                 )
             ),
             Path::new("case.toml"),
         )
         .expect("case parses");
-        runner::prepare(&s).unwrap_or_else(|e| panic!("{}: start unreachable: {e}", x.name));
+        singular_runner::prepare(&s)
+            .unwrap_or_else(|e| panic!("{}: start unreachable: {e}", x.name));
     }
     let other = generate(&SuiteConfig {
         seed: SEED + 1,
@@ -169,7 +170,7 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
         }
     }
     assert!(checked > 0, "no boundary case was checked");
-    let by_family: BTreeMap<&str, &runner::suite::FamilyReport> = report
+    let by_family: BTreeMap<&str, &singular_runner::suite::FamilyReport> = report
         .families
         .iter()
         .map(|f| (f.family.as_str(), f))

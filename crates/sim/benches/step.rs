@@ -8,10 +8,10 @@ use std::hint::black_box;
 
 use common::{ntu, rest_on_table, Q0};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::DVector;
-use robot_model::RobotModel;
-use sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
+use singular_kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use singular_model::RobotModel;
+use singular_sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
 
 /// A gravity-compensated arm holding `Q0` (every tick: g(q) from the model, applied as torques).
 fn hover_step(

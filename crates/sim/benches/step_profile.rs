@@ -4,7 +4,7 @@
 //! resting on a table (contact). The stages inside `PhysicsPipeline::step` are split by
 //! sampling it with `perf` (bench/README.md, "Profile of the rapier step").
 //!
-//! `cargo bench -p sim --bench step_profile [-- seconds]`; `SINGULAR_PROFILE_STATE=free|contact`
+//! `cargo bench -p singular-sim --bench step_profile [-- seconds]`; `SINGULAR_PROFILE_STATE=free|contact`
 //! runs one state only (for `perf record`).
 
 mod common;
@@ -13,11 +13,11 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use common::{ntu, rest_on_table, Q0};
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::DVector;
-use robot_model::{RobotModel, UrdfSource};
-use sim::rapier::geometry::InteractionGroups;
-use sim::{Contact, Environment, RapierEnv, RapierOptions};
+use singular_kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use singular_model::{RobotModel, UrdfSource};
+use singular_sim::rapier::geometry::InteractionGroups;
+use singular_sim::{Contact, Environment, RapierEnv, RapierOptions};
 
 /// The arm at `Q0`: held there by g(q0) (free), or fallen onto a table (contact).
 fn env(src: &UrdfSource, model: &RobotModel, contact: bool, options: &RapierOptions) -> RapierEnv {

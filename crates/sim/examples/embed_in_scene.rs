@@ -4,13 +4,13 @@
 //! box along the table.
 //!
 //! ```sh
-//! cargo run -p sim --example embed_in_scene
+//! cargo run -p singular-sim --example embed_in_scene
 //! ```
 //!
 //! The scene belongs to the user: `sim` only inserts the arm (`ArmHandles::insert`) and runs
-//! one control tick per physics step (`sim::step_world`: read state → controller → actuators →
-//! the user's own `PhysicsWorld::step`). The controller is a `controllers::ControlStack`, the
-//! same tick `runner::run_one` runs (kinematics → singularity analysis → controller step).
+//! one control tick per physics step (`singular_sim::step_world`: read state → controller → actuators →
+//! the user's own `PhysicsWorld::step`). The controller is a `singular_control::ControlStack`, the
+//! same tick `singular_runner::run_one` runs (kinematics → singularity analysis → controller step).
 //!
 //! The path is theory §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
 //! tool tip goes from (−0.30, 0, 0.3) to (−0.40, 0, 0.3) in 1.5 s (minimum jerk) at the fixed
@@ -27,14 +27,14 @@
 use std::path::Path;
 use std::time::Instant;
 
-use controllers::{ControlStack, ControllerSpec, GoalSpec, ModeTracker, Trajectory};
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use robot_model::{ModelOptions, UrdfSource};
-use sim::rapier::prelude::{
+use singular_control::{ControlStack, ControllerSpec, GoalSpec, ModeTracker, Trajectory};
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, UrdfSource};
+use singular_sim::rapier::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector,
 };
-use sim::ContactBody;
+use singular_sim::ContactBody;
 
 /// The controller, as a scenario TOML would give it.
 pub const CONTROLLER_TOML: &str = r#"kind = "osc_type2""#;
@@ -109,7 +109,7 @@ pub fn run_scene(
         Translation3::from(r0.position),
         UnitQuaternion::from_rotation_matrix(&r0.rotation),
     );
-    let (q_start, residual) = kinematics::solve_ik(&model, &target, &seed, [true; 6]);
+    let (q_start, residual) = singular_kinematics::solve_ik(&model, &target, &seed, [true; 6]);
     if !(residual < 1e-12) {
         return Err(
             format!("inverse kinematics onto the line's start: residual {residual:.1e}").into(),
@@ -126,7 +126,7 @@ pub fn run_scene(
     let dt = world.integration_parameters.dt;
 
     // the arm, at the world origin, with the world settings it needs (gravity, contacts)
-    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &q_start)?;
+    let mut arm = singular_sim::insert_arm(&mut world, &src.robot, &model, &q_start)?;
 
     // a table whose top is 4.5 cm below the arm's plane (the elbow housing reaches −3.5 cm),
     // under the hand's path and beyond
@@ -195,7 +195,7 @@ pub fn run_scene(
     let wall = Instant::now();
     for k in 0..steps {
         let t = k as f64 * dt;
-        let a = sim::step_world(&mut world, &mut arm, t, &mut stack)?;
+        let a = singular_sim::step_world(&mut world, &mut arm, t, &mut stack)?;
         clamped += a.clamped;
         // what the tick did: modes, saturation, the tool error at the measured state
         let sol = stack.solution();

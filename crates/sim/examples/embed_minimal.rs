@@ -3,7 +3,7 @@
 //! physics step. The glue is the block between the two `glue` comments of [`run`].
 //!
 //! ```sh
-//! cargo run -p sim --example embed_minimal
+//! cargo run -p singular-sim --example embed_minimal
 //! ```
 //!
 //! The controller is the type-II paper's type-II OSC (`osc_type2`); the goal is a 10 cm minimum-jerk
@@ -13,10 +13,10 @@
 
 #![allow(dead_code)]
 
-use controllers::{ControlStack, ControllerSpec, GoalSpec};
 use nalgebra::DVector;
-use robot_model::{ModelOptions, UrdfSource};
-use sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
+use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+use singular_model::{ModelOptions, UrdfSource};
+use singular_sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
 use std::path::Path;
 
 /// The arm's URDF, relative to the workspace root.
@@ -78,11 +78,11 @@ pub fn run(urdf: &Path, seconds: f64) -> Result<Tracking, Box<dyn std::error::Er
     };
 
     // --- glue: begin ---
-    let mut arm = sim::insert_arm(&mut world, &src.robot, &model, &q0)?;
+    let mut arm = singular_sim::insert_arm(&mut world, &src.robot, &model, &q0)?;
     let dt = world.integration_parameters.dt;
     let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q0, dt)?;
     for k in 0..(seconds / dt).round() as usize {
-        sim::step_world(&mut world, &mut arm, k as f64 * dt, &mut stack)?;
+        singular_sim::step_world(&mut world, &mut arm, k as f64 * dt, &mut stack)?;
         measure(&mut m, &stack, k as f64 * dt);
     }
     // --- glue: end ---
@@ -91,7 +91,7 @@ pub fn run(urdf: &Path, seconds: f64) -> Result<Tracking, Box<dyn std::error::Er
 
 /// Not glue: what the test checks (the stack's error of the tick at `t` against its goal).
 fn measure(m: &mut Tracking, stack: &ControlStack, t: f64) {
-    use controllers::Trajectory;
+    use singular_control::Trajectory;
     let e = stack.pose_error(&stack.goal().sample(t)).0.norm();
     let q2 = stack.kinematics().q[1];
     m.max_error = m.max_error.max(e);

@@ -19,8 +19,8 @@ use rapier3d_f64::dynamics::{
 };
 use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
 use rapier3d_f64::math::{Pose, Vector};
-use robot_model::urdf_rs;
-use robot_model::{LinkId, RobotModel};
+use singular_model::urdf_rs;
+use singular_model::{LinkId, RobotModel};
 
 use crate::arm_attach::{finish_multibody, insert_colliders, insert_joints};
 use crate::arm_build::{body_masses, insert_bodies, walk_chain, Layout};
@@ -52,8 +52,8 @@ pub struct ArmOptions {
     /// Skip `<collision>` meshes instead of loading them (default `false`).
     pub skip_mesh_collisions: bool,
     /// How collision meshes become shapes (default: the convex hull). Mesh filenames are
-    /// resolved with [`robot_model::resolve_uri`] (absolute paths, `file://`, and `package://`
-    /// through `ROS_PACKAGE_PATH`); call [`robot_model::UrdfSource::resolve_collision_meshes`]
+    /// resolved with [`singular_model::resolve_uri`] (absolute paths, `file://`, and `package://`
+    /// through `ROS_PACKAGE_PATH`); call [`singular_model::UrdfSource::resolve_collision_meshes`]
     /// first for the full search path.
     pub mesh_collision: MeshCollision,
 }

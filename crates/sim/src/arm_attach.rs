@@ -9,8 +9,8 @@ use rapier3d_f64::dynamics::{
 };
 use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, ColliderSet, SharedShape};
 use rapier3d_f64::math::Pose;
-use robot_model::urdf_rs::{self, Geometry};
-use robot_model::{JointKind, LinkId, PackagePath, RobotModel};
+use singular_model::urdf_rs::{self, Geometry};
+use singular_model::{JointKind, LinkId, PackagePath, RobotModel};
 
 use crate::arm::{ArmOptions, JointMap};
 use crate::arm_build::{all_links, joint_el, link_el, unsupported, Layout};
@@ -88,7 +88,7 @@ pub(crate) fn insert_colliders(
                                     format!("collision mesh \"{filename}\": {m}"),
                                 )
                             };
-                            let path = robot_model::resolve_uri(filename, None, &no_search)
+                            let path = singular_model::resolve_uri(filename, None, &no_search)
                                 .map_err(mesh_err)?;
                             let s = mesh_shape(&path, scale, options.mesh_collision)
                                 .map_err(mesh_err)?;

@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use rapier3d_f64::dynamics::{MassProperties, RigidBodyBuilder, RigidBodyHandle, RigidBodySet};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
-use robot_model::urdf_rs::{self, JointType};
-use robot_model::{JointKind, RobotModel};
+use singular_model::urdf_rs::{self, JointType};
+use singular_model::{JointKind, RobotModel};
 
 use crate::arm::ArmOptions;
 use crate::convert::{pose_from_na, pose_from_urdf, pose_to_na, rotation_from_na, vector_from_na};

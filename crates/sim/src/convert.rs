@@ -78,7 +78,7 @@ pub fn matrix_to_na(m: &Matrix) -> Matrix3<f64> {
 
 /// URDF `<origin xyz rpy>` → rapier pose. URDF rpy are fixed-axis roll, pitch, yaw:
 /// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (the convention of nalgebra's `from_euler_angles`).
-pub fn pose_from_urdf(p: &robot_model::urdf_rs::Pose) -> Pose {
+pub fn pose_from_urdf(p: &singular_model::urdf_rs::Pose) -> Pose {
     let [x, y, z] = p.xyz.0;
     let [roll, pitch, yaw] = p.rpy.0;
     let r = Rotation::from_rotation_z(yaw)
@@ -90,7 +90,7 @@ pub fn pose_from_urdf(p: &robot_model::urdf_rs::Pose) -> Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use robot_model::urdf_rs;
+    use singular_model::urdf_rs;
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed

@@ -1,7 +1,7 @@
 //! The engine-independent interface: [`Environment`] and the plain data it exchanges.
 
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
-use robot_model::LinkId;
+use singular_model::LinkId;
 
 use crate::{ObjectId, ObstacleId, SimError};
 

@@ -9,7 +9,7 @@
 /// dropping it restores the previous MXCSR. A no-op on other architectures.
 ///
 /// ```
-/// let guard = sim::FlushDenormals::new();
+/// let guard = singular_sim::FlushDenormals::new();
 /// // ... step the physics ...
 /// drop(guard);
 /// ```

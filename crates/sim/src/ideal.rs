@@ -2,12 +2,12 @@
 //! stops only when asked for. The reference that the rapier engine is compared against, and
 //! the one ideal plant of the workspace (the controllers' tests and tables run on it).
 
-use kinematics::{
+use nalgebra::{DVector, Isometry3};
+use singular_kinematics::{
     cholesky_factor, cholesky_solve_in_place, forward_dynamics, forward_kinematics, mass_matrix,
     world_from_link, DynamicsData, KinematicsData,
 };
-use nalgebra::{DVector, Isometry3};
-use robot_model::{LinkId, RobotModel};
+use singular_model::{LinkId, RobotModel};
 
 use crate::environment::{check_len, check_state, fit};
 use crate::{Actuation, Contact, Environment, SimError, StepReport};
@@ -205,7 +205,7 @@ impl IdealEnv {
                     any = true;
                     self.col.fill(0.0);
                     self.col[i] = 1.0;
-                    kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
+                    singular_kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
                     let mii = self.col[i];
                     if mii > 0.0 {
                         self.k_v[s].axpy(-a / mii, &self.col, 1.0);
@@ -239,8 +239,8 @@ impl IdealEnv {
             }
             if !factored {
                 forward_kinematics(&self.model, &mut self.kin, &self.q);
-                kinematics::mass_matrix(&self.model, &self.kin, &mut self.dyn_);
-                if kinematics::cholesky_factor(&mut self.dyn_).is_err() {
+                singular_kinematics::mass_matrix(&self.model, &self.kin, &mut self.dyn_);
+                if singular_kinematics::cholesky_factor(&mut self.dyn_).is_err() {
                     self.qd[i] = 0.0;
                     continue;
                 }
@@ -248,7 +248,7 @@ impl IdealEnv {
             }
             self.col.fill(0.0);
             self.col[i] = 1.0;
-            kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
+            singular_kinematics::cholesky_solve_in_place(&self.dyn_.chol, &mut self.col);
             let mii = self.col[i];
             let s = if mii > 0.0 { self.qd[i] / mii } else { 0.0 };
             self.qd.axpy(-s, &self.col, 1.0);

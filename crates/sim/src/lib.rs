@@ -1,4 +1,4 @@
-//! The simulator adapter: the arm of a [`robot_model::RobotModel`] as an f64 rapier multibody
+//! The simulator adapter: the arm of a [`singular_model::RobotModel`] as an f64 rapier multibody
 //! ([`RapierEnv`]), the model's own dynamics integrated with RK4 ([`IdealEnv`]), and a plugin
 //! API that embeds the arm and a controller in somebody else's rapier scene ([`ArmHandles`]).
 //!
@@ -10,8 +10,8 @@
 //!
 //! ```
 //! use nalgebra::DVector;
-//! use robot_model::{ModelOptions, UrdfSource};
-//! use sim::{Environment, RapierEnv, RapierOptions};
+//! use singular_model::{ModelOptions, UrdfSource};
+//! use singular_sim::{Environment, RapierEnv, RapierOptions};
 //!
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/ntu_arm/ntu_arm.urdf");
 //! let src = UrdfSource::from_file(path).unwrap();

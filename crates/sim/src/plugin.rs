@@ -25,7 +25,7 @@ impl<C: ArmController + ?Sized> ArmController for &mut C {
 /// as [`Command::Torques`] or [`Command::Velocities`] (or [`Command::Hold`]).
 ///
 /// ```
-/// use sim::{Command, FnController};
+/// use singular_sim::{Command, FnController};
 /// // a pure damper
 /// let mut damper = FnController::new(6, |_t, _q, qd, tau| {
 ///     for (t, v) in tau.iter_mut().zip(qd.iter()) { *t = -0.5 * v; }

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use rapier3d_f64::dynamics::{RigidBodyBuilder, RigidBodyHandle};
 use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle};
 use rapier3d_f64::pipeline::PhysicsWorld;
-use robot_model::{urdf_rs, RobotModel};
+use singular_model::{urdf_rs, RobotModel};
 
 use crate::contacts::collect_contacts;
 use crate::convert::{pose_from_na, pose_to_na, vector_from_na, vector_to_na};
@@ -275,7 +275,7 @@ impl RapierEnv {
     /// `(held command, state) => rapier's inputs`: what [`Environment::step`] does before
     /// rapier's pipeline: rebuild the torque pairs about the current joint axes and switch the
     /// joint-limit rows on for the joints within reach of a limit. Public for profiling
-    /// (`cargo bench -p sim --bench step_profile`); [`Environment::step`] calls it.
+    /// (`cargo bench -p singular-sim --bench step_profile`); [`Environment::step`] calls it.
     pub fn prepare_step(&mut self) -> Result<(), SimError> {
         self.arm
             .refresh(&mut self.world.bodies, &self.world.multibody_joints)?;

@@ -16,8 +16,8 @@
 
 use nalgebra::DVector;
 use rapier3d_f64::pipeline::PhysicsWorld;
-use robot_model::urdf_rs;
-use robot_model::RobotModel;
+use singular_model::urdf_rs;
+use singular_model::RobotModel;
 
 use crate::convert::vector_from_na;
 use crate::plugin::ArmController;
@@ -82,7 +82,7 @@ pub fn check_world(
     if world.integration_parameters.contact_clustering {
         return Err(SimError::InvalidOption {
             name: "integration_parameters.contact_clustering",
-            message: "must be false for the arm (sim::configure_world sets it)".into(),
+            message: "must be false for the arm (singular_sim::configure_world sets it)".into(),
         });
     }
     let want = world_gravity(model, options);
@@ -92,7 +92,7 @@ pub fn check_world(
         return Err(SimError::InvalidOption {
             name: "gravity",
             message: format!(
-                "the scene has [{}, {}, {}], the arm's model needs [{}, {}, {}] (sim::configure_world sets it)",
+                "the scene has [{}, {}, {}], the arm's model needs [{}, {}, {}] (singular_sim::configure_world sets it)",
                 got.x, got.y, got.z, want.x, want.y, want.z
             ),
         });
@@ -109,7 +109,7 @@ fn check_recycling(world: &PhysicsWorld) -> Result<(), SimError> {
     if world.integration_parameters.contact_recycling {
         return Err(SimError::InvalidOption {
             name: "integration_parameters.contact_recycling",
-            message: "must be false for the arm (sim::configure_world sets it)".into(),
+            message: "must be false for the arm (singular_sim::configure_world sets it)".into(),
         });
     }
     Ok(())

@@ -8,7 +8,9 @@ use std::collections::BTreeSet;
 
 use common::{load, ntu_over_table, NTU};
 use nalgebra::{Isometry3, Vector3};
-use sim::{ContactBody, DynamicObject, Environment, Obstacle, RapierEnv, RapierOptions, Shape};
+use singular_sim::{
+    ContactBody, DynamicObject, Environment, Obstacle, RapierEnv, RapierOptions, Shape,
+};
 
 #[test]
 fn box_on_table_normal_force_equals_weight() {
@@ -66,7 +68,7 @@ fn box_on_table_normal_force_equals_weight() {
 fn falling_arm_reports_contacts_by_link_name() {
     let (_, model) = load(NTU);
     let options = RapierOptions {
-        arm: sim::ArmOptions {
+        arm: singular_sim::ArmOptions {
             joint_limits: true,
             ..Default::default()
         },

@@ -5,7 +5,7 @@ mod common;
 
 use common::ntu_over_table;
 use nalgebra::{DVector, Isometry3};
-use sim::{Contact, DynamicObject, Environment, RapierOptions, Shape};
+use singular_sim::{Contact, DynamicObject, Environment, RapierOptions, Shape};
 
 fn run() -> (DVector<f64>, DVector<f64>, Vec<Contact>) {
     let (mut env, _) = ntu_over_table(&RapierOptions::default());

@@ -9,7 +9,7 @@ mod common;
 
 use common::{load, Energy, NTU};
 use nalgebra::DVector;
-use sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
+use singular_sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
 
 /// A generic raised pose: released, the light wrist whips at 20–50 rad/s.
 fn raised() -> DVector<f64> {
@@ -17,7 +17,7 @@ fn raised() -> DVector<f64> {
 }
 
 /// The stable hanging pose, found by letting the damped ideal engine settle.
-fn hanging(model: &robot_model::RobotModel) -> DVector<f64> {
+fn hanging(model: &singular_model::RobotModel) -> DVector<f64> {
     let mut env = IdealEnv::new(model, &IdealOptions::default()).unwrap();
     env.set_state(&raised(), &DVector::zeros(6)).unwrap();
     let (mut q, mut qd) = (DVector::zeros(6), DVector::zeros(6));
@@ -36,7 +36,7 @@ fn hanging(model: &robot_model::RobotModel) -> DVector<f64> {
 /// max KE, max |q̇|).
 fn swing(
     env: &mut dyn Environment,
-    model: &robot_model::RobotModel,
+    model: &singular_model::RobotModel,
     q0: &DVector<f64>,
     seconds: f64,
 ) -> (f64, f64, f64, f64) {
@@ -61,7 +61,7 @@ fn swing(
     (worst, gain, ke_max, v_max)
 }
 
-fn rapier(substeps: usize) -> (RapierEnv, robot_model::RobotModel) {
+fn rapier(substeps: usize) -> (RapierEnv, singular_model::RobotModel) {
     let (src, model) = load(NTU);
     let options = RapierOptions {
         substeps,

@@ -4,9 +4,9 @@
 mod common;
 
 use common::{load, Lcg, ROBOTS};
-use kinematics::{forward_kinematics, world_from_link, KinematicsData};
 use nalgebra::{DVector, Isometry3};
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_kinematics::{forward_kinematics, world_from_link, KinematicsData};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 #[test]
 fn rapier_link_poses_equal_model_fk() {

@@ -7,9 +7,9 @@
 mod common;
 
 use common::{load, NTU};
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::DVector;
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 const Q0: [f64; 6] = common::RAISED;
 /// Joint 4 of the NTU arm: limits [−2.618, 0] rad.

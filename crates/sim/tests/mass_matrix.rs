@@ -5,9 +5,9 @@
 mod common;
 
 use common::{load, Lcg, ROBOTS};
-use kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
 use nalgebra::{DMatrix, DVector};
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 #[test]
 fn rapier_mass_matrix_equals_model() {
@@ -44,7 +44,7 @@ fn rotated_inertial_origin_is_honoured() {
         1,
     );
     assert!(text.contains("0.3 0.5"), "fixture edit applied");
-    let src = robot_model::UrdfSource::from_str(&text, "yawed").unwrap();
+    let src = singular_model::UrdfSource::from_str(&text, "yawed").unwrap();
     let model = src.compile(&Default::default()).unwrap();
     let mut env = RapierEnv::new(&src.robot, &model, &RapierOptions::default()).unwrap();
     let q = DVector::from_row_slice(&common::RAISED);

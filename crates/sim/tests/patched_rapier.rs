@@ -8,7 +8,7 @@ mod common;
 
 use common::Lcg;
 use nalgebra::{DMatrix, DVector, LU};
-use sim::rapier::dynamics::MultibodyLu;
+use singular_sim::rapier::dynamics::MultibodyLu;
 
 fn random(rng: &mut Lcg, n: usize, m: usize) -> DMatrix<f64> {
     DMatrix::from_fn(n, m, |_, _| rng.range(-2.0, 2.0))

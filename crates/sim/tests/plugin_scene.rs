@@ -5,14 +5,14 @@
 mod common;
 
 use common::{load, NTU};
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::{DVector, Isometry3};
-use sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
-use sim::{ArmController, ArmHandles, ArmOptions, Command, ContactBody};
+use singular_kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use singular_sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
+use singular_sim::{ArmController, ArmHandles, ArmOptions, Command, ContactBody};
 
 /// Gravity compensation plus a joint PD about `q_hold`.
 struct Hold {
-    model: robot_model::RobotModel,
+    model: singular_model::RobotModel,
     kin: KinematicsData,
     dy: DynamicsData,
     tau: DVector<f64>,

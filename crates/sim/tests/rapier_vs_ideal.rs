@@ -20,10 +20,10 @@
 mod common;
 
 use common::{load, NTU};
-use kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
 use nalgebra::DVector;
-use robot_model::RobotModel;
-use sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
+use singular_kinematics::{coriolis_and_gravity, forward_kinematics, DynamicsData, KinematicsData};
+use singular_model::RobotModel;
+use singular_sim::{ArmOptions, Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions};
 
 const KP: [f64; 6] = [60.0, 60.0, 30.0, 30.0, 4.0, 4.0];
 const KD: [f64; 6] = [4.0, 4.0, 2.0, 2.0, 0.1, 0.1];

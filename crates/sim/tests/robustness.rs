@@ -8,7 +8,7 @@ mod common;
 
 use common::{load, NTU};
 use nalgebra::DVector;
-use sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions, SimError};
+use singular_sim::{Environment, IdealEnv, IdealOptions, RapierEnv, RapierOptions, SimError};
 
 fn envs() -> Vec<Box<dyn Environment>> {
     let (src, model) = load(NTU);
@@ -137,17 +137,17 @@ fn a_non_finite_state_is_reported_and_rolled_back() {
 fn a_too_stiff_damped_step_in_the_ideal_engine_is_non_finite_and_rolled_back() {
     // two 2 cm links of 1 kg with 100 N·m·s/rad of damping: the damping's stiffness asks for
     // far more RK4 sub-steps per 1 ms than MAX_SUBSTEPS (64), so the split step diverges
-    let urdf = robot_model::sample::planar_urdf(&[0.02, 0.02])
+    let urdf = singular_model::sample::planar_urdf(&[0.02, 0.02])
         .replace("ixx=\"1e-4\"", "ixx=\"1e-6\"")
         .replace(
             "<limit velocity=\"3\" effort=\"50\"/>",
             "<limit velocity=\"3\" effort=\"50\"/><dynamics damping=\"100\"/>",
         );
-    let options = robot_model::ModelOptions {
+    let options = singular_model::ModelOptions {
         tip: Some("tool".into()),
         ..Default::default()
     };
-    let model = robot_model::RobotModel::from_urdf_str(&urdf, "stiff.urdf", &options).unwrap();
+    let model = singular_model::RobotModel::from_urdf_str(&urdf, "stiff.urdf", &options).unwrap();
     assert!(model.joints().iter().all(|j| j.damping == 100.0));
     let mut env = IdealEnv::new(&model, &IdealOptions::default()).unwrap();
     env.set_state(
@@ -181,5 +181,5 @@ fn environments_are_send() {
     fn send<T: Send>() {}
     send::<RapierEnv>();
     send::<IdealEnv>();
-    send::<sim::ArmHandles>();
+    send::<singular_sim::ArmHandles>();
 }

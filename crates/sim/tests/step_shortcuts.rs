@@ -9,9 +9,9 @@ mod common;
 
 use common::{ntu_over_table, Lcg};
 use nalgebra::DVector;
-use sim::rapier::geometry::BoundingVolume;
-use sim::rapier::prelude::{ColliderBuilder, MassProperties, Pose, Rotation, Vector};
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_sim::rapier::geometry::BoundingVolume;
+use singular_sim::rapier::prelude::{ColliderBuilder, MassProperties, Pose, Rotation, Vector};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 #[test]
 fn the_closed_form_cylinder_box_is_parrys_box_to_rounding() {
@@ -202,11 +202,11 @@ fn skipping_the_step_start_forward_kinematics_changes_no_bit() {
 /// revolute and a prismatic link, thrown spinning onto a floor. Returns the world and the
 /// multibody joint handle of the last link.
 fn floating_chain() -> (
-    sim::rapier::prelude::PhysicsWorld,
-    sim::rapier::prelude::MultibodyJointHandle,
-    Vec<sim::rapier::prelude::RigidBodyHandle>,
+    singular_sim::rapier::prelude::PhysicsWorld,
+    singular_sim::rapier::prelude::MultibodyJointHandle,
+    Vec<singular_sim::rapier::prelude::RigidBodyHandle>,
 ) {
-    use sim::rapier::prelude::{
+    use singular_sim::rapier::prelude::{
         PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder,
     };
     let mut world = PhysicsWorld::new();

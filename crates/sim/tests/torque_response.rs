@@ -5,11 +5,11 @@
 mod common;
 
 use common::{load, Lcg, NTU, ROBOTS};
-use kinematics::{
+use nalgebra::{DVector, Vector3};
+use singular_kinematics::{
     coriolis_and_gravity, forward_kinematics, mass_matrix, DynamicsData, KinematicsData,
 };
-use nalgebra::{DVector, Vector3};
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 #[test]
 fn single_joint_torque_gives_model_acceleration() {

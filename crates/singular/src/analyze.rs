@@ -5,16 +5,16 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use kinematics::{
-    coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData, KinematicsData,
-};
 use nalgebra::DVector;
-use robot_model::RobotModel;
 use serde_json::{json, Value};
-use singularity::{
+use singular_analysis::{
     adjugate_from_svd, analyze, AnalysisParams, Factor, Region, SingularityData, SingularityKind,
     TaskSpace,
 };
+use singular_kinematics::{
+    coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData, KinematicsData,
+};
+use singular_model::RobotModel;
 
 /// Arguments of `singular analyze`.
 #[derive(Args, Debug)]
@@ -209,11 +209,11 @@ fn singularity_json(
     };
     let controllability = match c.region {
         Region::Regular => Value::Null,
-        _ => match singularity::controllability(model, q, task, params).kind {
-            singularity::ControllabilityType::Type1 => json!("type1"),
-            singularity::ControllabilityType::Type2 => json!("type2"),
-            singularity::ControllabilityType::Degenerate => json!("degenerate"),
-            singularity::ControllabilityType::NotSingular => Value::Null,
+        _ => match singular_analysis::controllability(model, q, task, params).kind {
+            singular_analysis::ControllabilityType::Type1 => json!("type1"),
+            singular_analysis::ControllabilityType::Type2 => json!("type2"),
+            singular_analysis::ControllabilityType::Degenerate => json!("degenerate"),
+            singular_analysis::ControllabilityType::NotSingular => Value::Null,
         },
     };
     json!({

@@ -40,7 +40,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     // the engine stages build the arm in rapier: resolve its collision meshes first, so that a
     // missing one is named here
     args.flags.check_meshes(&mut urdf)?;
-    let bench = runner::quick_bench(&urdf, &model, args.seconds)?;
+    let bench = singular_runner::quick_bench(&urdf, &model, args.seconds)?;
     if args.json {
         println!(
             "{}",

@@ -46,7 +46,15 @@ enum Command {
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // A usage error exits 1 with clap's message, as bad input does (2 means a failed
+    // expectation); `--help` and `--version` print to stdout and exit 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
+        }
+    };
     if matches!(
         cli.command,
         Command::Run(_) | Command::Compare(_) | Command::Suite(_)

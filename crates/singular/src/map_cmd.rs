@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use runner::{write_map, MapMeasure, MapRequest};
+use singular_runner::{write_map, MapMeasure, MapRequest};
 
 use crate::analyze::parse_vector;
 
@@ -76,8 +76,8 @@ pub fn run(args: &MapArgs) -> Result<ExitCode> {
             Measure::Manipulability => MapMeasure::Manipulability,
         },
         task: match args.task {
-            Task::Full => singularity::TaskSpace::full(),
-            Task::Planar => singularity::TaskSpace::planar(),
+            Task::Full => singular_analysis::TaskSpace::full(),
+            Task::Planar => singular_analysis::TaskSpace::planar(),
         },
     };
     let (path, stats) = write_map(&model, &req, &args.out)?;

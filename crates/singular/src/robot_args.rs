@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use robot_model::{resolve_uri, ModelOptions, PackagePath, RobotModel, UrdfSource};
-use runner::Scenario;
+use singular_model::{resolve_uri, ModelOptions, PackagePath, RobotModel, UrdfSource};
+use singular_runner::Scenario;
 
 /// `--lock` and `--package-path`.
 #[derive(Args, Debug, Clone, Default)]
@@ -87,16 +87,20 @@ impl RobotFlags {
         let n = src.resolve_collision_meshes(&PackagePath::new(self.dirs()))?;
         for link in &src.robot.links {
             for col in &link.collision {
-                if let robot_model::urdf_rs::Geometry::Mesh { filename, scale } = &col.geometry {
+                if let singular_model::urdf_rs::Geometry::Mesh { filename, scale } = &col.geometry {
                     let scale = scale.as_ref().map(|s| s.0).unwrap_or([1.0; 3]);
-                    sim::mesh_shape(Path::new(filename), scale, sim::MeshCollision::ConvexHull)
-                        .map_err(|m| {
-                            anyhow::anyhow!(
-                                "{}: link \"{}\": collision mesh: {m}",
-                                src.source_name,
-                                link.name
-                            )
-                        })?;
+                    singular_sim::mesh_shape(
+                        Path::new(filename),
+                        scale,
+                        singular_sim::MeshCollision::ConvexHull,
+                    )
+                    .map_err(|m| {
+                        anyhow::anyhow!(
+                            "{}: link \"{}\": collision mesh: {m}",
+                            src.source_name,
+                            link.name
+                        )
+                    })?;
                 }
             }
         }

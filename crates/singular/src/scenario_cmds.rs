@@ -8,10 +8,10 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use runner::{
+use serde_json::json;
+use singular_runner::{
     check_expectations, compare, run_one, write_report, ReportRun, RunOptions, RunOutput, Scenario,
 };
-use serde_json::json;
 
 /// Exit code when an expectation fails or a run produced NaN.
 pub const EXIT_EXPECTATION: u8 = 2;
@@ -189,13 +189,13 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
     } else {
         Some(match (&args.out, &scenario.recording) {
             (Some(o), _) => o.clone(),
-            (None, Some(r)) => runner::recording_path(&r.path, &label),
+            (None, Some(r)) => singular_runner::recording_path(&r.path, &label),
             (None, None) => PathBuf::from("out").join(format!("{}_{label}.mcap", scenario.name)),
         })
     };
     if let (Some(out), false) = (&out, args.ignore_free_space) {
-        let p = runner::prepare(&scenario)?;
-        runner::check_recording_fits(&scenario, &p.model, out, 1)?;
+        let p = singular_runner::prepare(&scenario)?;
+        singular_runner::check_recording_fits(&scenario, &p.model, out, 1)?;
     }
     let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
         ProgressBar::new(1000)
@@ -241,8 +241,13 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
     }
     scenario.check_compare(labels.len())?;
     if let Some(dir) = &args.record {
-        let p = runner::prepare(&scenario)?;
-        runner::check_recording_fits(&scenario, &p.model, &dir.join("x.mcap"), labels.len())?;
+        let p = singular_runner::prepare(&scenario)?;
+        singular_runner::check_recording_fits(
+            &scenario,
+            &p.model,
+            &dir.join("x.mcap"),
+            labels.len(),
+        )?;
     }
     let multi = MultiProgress::new();
     let show = std::io::stderr().is_terminal() && !args.json;

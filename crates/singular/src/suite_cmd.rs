@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use runner::suite::{
+use singular_runner::suite::{
     controller_set, generate, parse_sweep, read_manifest, read_results, run_units, suite_report,
     write_manifest, write_suite_report, Family, Manifest, Shard, SuiteConfig, SuiteReport,
 };
@@ -82,7 +82,7 @@ pub struct MergeArgs {
 }
 
 /// The families and sweeps of the arguments.
-fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<runner::suite::Sweep>)> {
+fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<singular_runner::suite::Sweep>)> {
     let families = match &a.families {
         None => Family::ALL.to_vec(),
         Some(names) => names
@@ -101,7 +101,7 @@ fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<runner::suite::Sweep>)> 
     let mut sweeps = if a.no_default_sweeps {
         Vec::new()
     } else {
-        runner::suite::default_sweeps()
+        singular_runner::suite::default_sweeps()
     };
     for s in &a.sweep {
         sweeps.push(parse_sweep(s)?);

@@ -23,10 +23,10 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
     let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
         "toml" => {
-            let mut scenario = runner::Scenario::from_file(&args.file)?;
+            let mut scenario = singular_runner::Scenario::from_file(&args.file)?;
             args.flags.apply(&mut scenario)?;
             // the robot and every controller must build, too
-            runner::check_buildable(&scenario)?;
+            singular_runner::check_buildable(&scenario)?;
             println!(
                 "OK: scenario {} ({} controllers: {})",
                 scenario.name,

@@ -2,7 +2,7 @@
 //!
 //! 1. `rerun mcap convert --timeline-type duration --application-id singular` gives `FILE.rrd`
 //!    with simulation time as a duration (not a 1970 wall-clock date);
-//! 2. the shipped extras script (`record::viewers::RERUN_EXTRAS_PY`, run by the Python that
+//! 2. the shipped extras script (`singular_record::viewers::RERUN_EXTRAS_PY`, run by the Python that
 //!    came with `rerun`) writes `FILE.view.rrd` with the contact arrows, the desired-frame triad,
 //!    the paths and the clean series the blueprint plots;
 //! 3. the shipped blueprint (`singular.rbl`) is written next to them;
@@ -15,7 +15,9 @@ use std::process::{Command, ExitCode};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use record::viewers::{RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY, RERUN_SDK_VERSION};
+use singular_record::viewers::{
+    RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY, RERUN_SDK_VERSION,
+};
 
 /// Arguments of `singular view`.
 #[derive(Args, Debug)]

@@ -424,3 +424,26 @@ fn sigint_during_compare_finishes_every_recording() {
     assert!(summary.stats.map(|s| s.message_count > 10).unwrap_or(false));
     assert!(!partial.exists());
 }
+
+#[test]
+fn usage_errors_exit_1_with_clap_message_and_help_exits_0() {
+    for args in [
+        &["run"][..],
+        &["no-such-command"],
+        &["run", "scenarios/type2_boundary.toml", "--no-such-flag"],
+        &["analyze", "--robot"],
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).starts_with("error: ") && stderr(&o).contains("--help"),
+            "{args:?}: clap's message missing: {}",
+            stderr(&o)
+        );
+    }
+    for args in [&["--help"][..], &["run", "--help"], &["--version"]] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(!o.stdout.is_empty(), "{args:?}: nothing on stdout");
+    }
+}

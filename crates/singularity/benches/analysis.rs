@@ -6,12 +6,12 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector};
-use robot_model::{ModelOptions, RobotModel};
-use singularity::{
+use singular_analysis::{
     analyze, svd_into, svd_pair_into, AnalysisParams, SingularityData, Svd, TaskSpace,
 };
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
 
 fn ntu() -> RobotModel {
     let p =

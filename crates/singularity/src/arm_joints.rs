@@ -11,9 +11,9 @@
 //! On a detected 3-1-2 arm ([`ArmStructure`]) the origins are read from its geometry; on other
 //! arms they follow the usual layout of published arms by the number of joints.
 
-use kinematics::{forward_kinematics, KinematicsData};
 use nalgebra::{DVector, Vector3};
-use robot_model::RobotModel;
+use singular_kinematics::{forward_kinematics, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::structure312::ArmStructure;
 

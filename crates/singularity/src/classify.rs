@@ -9,9 +9,9 @@
 //! * Boundary indicator: 3-1-2 arms `|f2| / hypot(d3 d5 + a3 a4, a4 d3 − a3 d5)` (= |s4| for the
 //!   ideal arm); other arms the reach test `sqrt(1 − (d/d_max)²)` of [`ReachModel`].
 
-use kinematics::{body_poses_upto, forward_kinematics, KinematicsData};
 use nalgebra::{DVector, Matrix3, Vector3};
-use robot_model::RobotModel;
+use singular_kinematics::{body_poses_upto, forward_kinematics, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::structure312::{ArmStructure, FactorValues};
 use crate::{AnalysisParams, TaskSpace};

@@ -18,9 +18,9 @@
 //! (b) grows linearly; `Degenerate` when the Lemma is degenerate or the two tests disagree;
 //! `NotSingular` when q has full rank (project onto the singular set first).
 
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Matrix6xX};
-use robot_model::RobotModel;
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::adjugate::adjugate_from_svd;
 use crate::svd::{svd_into, Svd};
@@ -194,7 +194,7 @@ pub fn controllability_with(
         adjugate_from_svd(&e0.svd, &mut adj);
     }
     for kk in 0..n {
-        kinematics::jacobian_derivative(model, &kin, kk, &mut dj);
+        singular_kinematics::jacobian_derivative(model, &kin, kk, &mut dj);
         let (dj_raw, dj_scaled) = task_rows(&dj, task, l);
         sigma_gradient[kk] = ut.dot(&(&dj_scaled * &vt));
         if square {

@@ -25,14 +25,14 @@
 //!   analysis-time, allocates);
 //! * [`decoupled_velocity`], [`decoupling`]: Mamunuzzaman and Mareczek's (2023) decoupled single integrators and the
 //!   SVD-free (W*, K*) with the corrected K* (theory §11);
-//! * the analytic ∂J/∂q_k the controllability tests use is `kinematics::jacobian_derivative`.
+//! * the analytic ∂J/∂q_k the controllability tests use is `singular_kinematics::jacobian_derivative`.
 //!
 //! ```
-//! use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+//! use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 //! use nalgebra::DVector;
-//! use singularity::{analyze, AnalysisParams, Region, SingularityData, TaskSpace};
+//! use singular_analysis::{analyze, AnalysisParams, Region, SingularityData, TaskSpace};
 //!
-//! let model = robot_model::sample::planar(&[1.0, 1.0, 1.0]);
+//! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let params = AnalysisParams::for_model(&model);
 //! let mut kin = KinematicsData::new(&model);
 //! let mut data = SingularityData::new(&model, TaskSpace::planar());

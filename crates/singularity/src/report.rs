@@ -1,8 +1,8 @@
 //! The analysis stage: `(J, params) => SingularityReport`.
 
-use kinematics::KinematicsData;
 use nalgebra::{DMatrix, DVectorView};
-use robot_model::RobotModel;
+use singular_kinematics::KinematicsData;
+use singular_model::RobotModel;
 
 use crate::adjugate::determinant_in_place;
 use crate::classify::{classify_312, classify_generic, Classification, ReachModel};
@@ -134,7 +134,7 @@ impl SingularityData {
 }
 
 /// `(J, params) => report`: SVD of the raw and scaled task Jacobian, measures, classification.
-/// Prerequisite: `kinematics::tip_jacobian` (and `forward_kinematics`) at the same q.
+/// Prerequisite: `singular_kinematics::tip_jacobian` (and `forward_kinematics`) at the same q.
 ///
 /// Stored in `data.report` (and `data.task_jacobian`, `data.scaled_jacobian`). No allocation
 /// after [`SingularityData::new`], no panic, finite values everywhere (`condition_number` may be

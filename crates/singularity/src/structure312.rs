@@ -19,9 +19,9 @@
 //! §3.2 these are `s2 = sin q2`, `c5 = cos q5`, `f1 = a4 + a3 c4 − d3 s4`,
 //! `f2 = (d3 d5 + a3 a4) s4 + (a4 d3 − a3 d5) c4`.
 
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use robot_model::RobotModel;
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::RobotModel;
 
 use crate::adjugate::determinant_in_place;
 
@@ -366,7 +366,7 @@ impl ArmStructure {
 
     /// `(axes, joint origins) => (det B, det A)`: the two 3×3 determinants of the shoulder-centred
     /// block-triangular Jacobian, `det J = −det B · det A`, `det B = −s2`, `det A = c5 f1 f2`.
-    /// Prerequisite: [`kinematics::forward_kinematics`]. No allocation.
+    /// Prerequisite: [`singular_kinematics::forward_kinematics`]. No allocation.
     pub fn shoulder_blocks(&self, kin: &KinematicsData) -> (f64, f64) {
         let axis = |i: usize| {
             kin.axis_world

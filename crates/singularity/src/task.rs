@@ -1,6 +1,6 @@
 //! Task-space row selection and analysis parameters.
 
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
 /// Which rows of the 6×n geometric Jacobian `(v; ω)` form the task (m ≤ 6 rows, in order).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use nalgebra::DMatrix;
-use singularity::*;
+use singular_analysis::*;
 
 #[test]
 fn identities_at_random_q() {

@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use kinematics::{forward_kinematics, KinematicsData};
 use nalgebra::DVector;
-use singularity::{ArmJoints, ArmStructure};
+use singular_analysis::{ArmJoints, ArmStructure};
+use singular_kinematics::{forward_kinematics, KinematicsData};
 
 #[test]
 fn a_312_arm_gets_the_joint_origins_nearest_its_centres() {
@@ -59,7 +59,7 @@ fn the_stand_in_arms_keep_their_documented_joints() {
 #[test]
 fn other_arms_fall_back_to_the_layout_by_dof() {
     for n in 1..=9 {
-        let model = robot_model::sample::serial_chain(n);
+        let model = singular_model::sample::serial_chain(n);
         if ArmStructure::detect(&model).is_none() {
             assert_eq!(
                 ArmJoints::for_model(&model),

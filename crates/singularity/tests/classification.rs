@@ -6,12 +6,12 @@
 mod common;
 use common::*;
 use nalgebra::DVector;
-use singularity::*;
+use singular_analysis::*;
 
 /// Random q with the three other factors far from zero (normalised > 0.3).
 fn random_q_on(
     rng: &mut Rng,
-    model: &robot_model::RobotModel,
+    model: &singular_model::RobotModel,
     arm: &ArmStructure,
     set: impl Fn(&mut DVector<f64>),
     skip: Factor,
@@ -232,7 +232,7 @@ fn near_singular_band_and_thresholds() {
     assert_close(d.report.condition_number, 11.7384, 1e-4, "κ (case 4)");
 }
 
-fn d10_names_shoulder(model: &robot_model::RobotModel) -> bool {
+fn d10_names_shoulder(model: &singular_model::RobotModel) -> bool {
     let (_, d) = analysis(
         model,
         TaskSpace::full(),
@@ -277,7 +277,7 @@ fn generic_reach_test_planar_3r_and_puma() {
         Some(SingularityKind::Internal)
     );
     // find the stretched q3 by scanning the reach indicator
-    let data = singularity::SingularityData::new(&model, TaskSpace::full());
+    let data = singular_analysis::SingularityData::new(&model, TaskSpace::full());
     let mut best = (f64::INFINITY, 0.0);
     let mut q = dv(&[0.3, -0.6, 0.0, 0.5, 0.8, 0.2]);
     let (mut lo, mut hi) = (-std::f64::consts::PI, std::f64::consts::PI);

@@ -6,10 +6,10 @@
 
 mod common;
 use common::*;
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::DVector;
-use robot_model::RobotModel;
-use singularity::*;
+use singular_analysis::*;
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::RobotModel;
 
 fn follow(
     model: &RobotModel,

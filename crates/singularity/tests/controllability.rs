@@ -5,9 +5,9 @@
 
 mod common;
 use common::*;
-use kinematics::{forward_kinematics, jacobian_derivative, tip_jacobian, KinematicsData};
 use nalgebra::Matrix6xX;
-use singularity::*;
+use singular_analysis::*;
+use singular_kinematics::{forward_kinematics, jacobian_derivative, tip_jacobian, KinematicsData};
 
 #[test]
 fn planar_3r_type1_and_type2() {
@@ -109,8 +109,8 @@ fn math_spec_table_numbers() {
 #[test]
 fn jacobian_derivative_matches_central_differences() {
     let mut rng = Rng(5);
-    let chain7p = robot_model::RobotModel::from_urdf_str(
-        &robot_model::sample::serial_chain_urdf(7, true),
+    let chain7p = singular_model::RobotModel::from_urdf_str(
+        &singular_model::sample::serial_chain_urdf(7, true),
         "<chain7p>",
         &Default::default(),
     )
@@ -119,7 +119,7 @@ fn jacobian_derivative_matches_central_differences() {
         ntu(),
         puma(),
         planar_3r(),
-        robot_model::sample::serial_chain(7),
+        singular_model::sample::serial_chain(7),
         chain7p,
     ] {
         let n = model.dof();

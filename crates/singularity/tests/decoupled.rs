@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use nalgebra::{DMatrix, DVector};
-use singularity::*;
+use singular_analysis::*;
 
 #[test]
 fn virtual_control_decouples() {

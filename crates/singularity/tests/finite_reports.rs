@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use singularity::*;
+use singular_analysis::*;
 
 fn assert_finite(data: &SingularityData) {
     let r = &data.report;

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use singularity::*;
+use singular_analysis::*;
 
 fn sigma(data: &SingularityData) -> Vec<f64> {
     data.report.raw.sigma.iter().copied().collect()
@@ -13,8 +13,8 @@ fn sigma(data: &SingularityData) -> Vec<f64> {
 
 /// The raw singular task direction u_k (smallest) in frame 0.
 fn u_s_frame0(
-    model: &robot_model::RobotModel,
-    kin: &kinematics::KinematicsData,
+    model: &singular_model::RobotModel,
+    kin: &singular_kinematics::KinematicsData,
     data: &SingularityData,
 ) -> DVector<f64> {
     let r = world_from_base(model, kin);
@@ -260,7 +260,7 @@ fn case9_planar_3r() {
 
 #[test]
 fn case11_planar_2r_adjugate() {
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     let xy = TaskSpace {
         rows: [true, true, false, false, false, false],
     };

@@ -4,9 +4,9 @@
 
 mod common;
 use common::*;
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DMatrix, DVector};
-use singularity::*;
+use singular_analysis::*;
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use nalgebra::DMatrix;
-use singularity::*;
+use singular_analysis::*;
 
 #[test]
 fn ntu_arms_are_detected_with_their_dh_lengths() {
@@ -84,8 +84,8 @@ fn factor_zero_sets_within_the_joint_limits() {
 fn other_arms_are_not_312() {
     assert!(ArmStructure::detect(&puma()).is_none());
     assert!(ArmStructure::detect(&planar_3r()).is_none());
-    assert!(ArmStructure::detect(&robot_model::sample::serial_chain(6)).is_none());
-    assert!(ArmStructure::detect(&robot_model::sample::serial_chain(7)).is_none());
+    assert!(ArmStructure::detect(&singular_model::sample::serial_chain(6)).is_none());
+    assert!(ArmStructure::detect(&singular_model::sample::serial_chain(7)).is_none());
     // the analysis still reports (generic classification)
     let (_, data) = analysis(
         &puma(),

@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use nalgebra::DMatrix;
-use singularity::*;
+use singular_analysis::*;
 
 fn check(a: &DMatrix<f64>, s: &Svd) {
     let (m, n) = a.shape();
@@ -178,7 +178,7 @@ fn align_signs_follows_a_reference() {
 
 #[test]
 fn cold_analysis_is_a_pure_function_of_j() {
-    use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+    use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
     let model = ntu();
     let params = AnalysisParams::for_model(&model);
     let q = dv(&[0.3, 0.7, -0.4, -1.2, 0.5, 0.2]);

@@ -78,8 +78,8 @@ impl TorqueCommon {
             self.sol.set_invalid();
             return None;
         }
-        kinematics::dynamics_terms(ctx.model, ctx.kin, &mut self.dynamics, &ctx.kin.qd);
-        if kinematics::cholesky_factor(&mut self.dynamics).is_err() {
+        singular_kinematics::dynamics_terms(ctx.model, ctx.kin, &mut self.dynamics, &ctx.kin.qd);
+        if singular_kinematics::cholesky_factor(&mut self.dynamics).is_err() {
             self.sol.set_invalid();
             return None;
         }

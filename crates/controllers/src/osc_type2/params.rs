@@ -86,7 +86,7 @@ pub struct OscType2Params {
     /// Blend time from the path law back to the trajectory (s). Default 0.05 [theory §6.2].
     pub resume_blend: f64,
     /// Joint whose origin is the shoulder centre S. Default: read from the arm
-    /// (`singularity::ArmJoints::for_model`: the 3-1-2 geometry, else by the number of joints).
+    /// (`singular_analysis::ArmJoints::for_model`: the 3-1-2 geometry, else by the number of joints).
     pub shoulder_joint: Option<usize>,
     /// Joint whose origin is the elbow. Default: read from the arm, as `shoulder_joint`.
     pub elbow_joint: Option<usize>,
@@ -158,7 +158,7 @@ impl HasGains for OscType2Params {
 
 impl OscType2Params {
     /// The shoulder, elbow and wrist joints: the named ones, the others from `detected`
-    /// (`singularity::ArmJoints::for_model`).
+    /// (`singular_analysis::ArmJoints::for_model`).
     pub fn arm_joints(&self, detected: ArmJoints) -> ArmJoints {
         ArmJoints {
             shoulder: self.shoulder_joint.unwrap_or(detected.shoulder),

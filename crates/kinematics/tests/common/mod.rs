@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use nalgebra::DVector;
-use robot_model::{sample, ModelOptions, RobotModel};
+use singular_model::{sample, ModelOptions, RobotModel};
 
 pub fn robots_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots")

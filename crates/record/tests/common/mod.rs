@@ -6,7 +6,7 @@ use std::io::{self, Cursor, Seek, SeekFrom, Write};
 use std::sync::{Arc, Mutex};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use record::{
+use singular_record::{
     ContactSample, FrameEdge, HealthCounters, McapOptions, McapRecorder, Recorder, RecordingHeader,
     Sample, SingularitySample, TrackingError,
 };
@@ -217,13 +217,13 @@ pub fn record_to_vec(steps: &[Step], options: McapOptions) -> Vec<u8> {
 }
 
 /// begin, every sample, a log line at the start and one in the middle.
-pub fn drive(rec: &mut impl Recorder, steps: &[Step]) -> Result<(), record::RecordError> {
+pub fn drive(rec: &mut impl Recorder, steps: &[Step]) -> Result<(), singular_record::RecordError> {
     rec.begin(&header())?;
-    rec.log(0.0, record::LogLevel::Info, "mode: tracking")?;
+    rec.log(0.0, singular_record::LogLevel::Info, "mode: tracking")?;
     for (k, s) in steps.iter().enumerate() {
         rec.record(&s.sample())?;
         if k == steps.len() / 3 {
-            rec.log(s.t, record::LogLevel::Warning, "mode: damped")?;
+            rec.log(s.t, singular_record::LogLevel::Warning, "mode: damped")?;
         }
     }
     Ok(())

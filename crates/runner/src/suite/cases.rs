@@ -6,11 +6,11 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use controllers::Trajectory;
-use kinematics::{update_kinematics, KinematicsData};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
+use singular_control::Trajectory;
+use singular_kinematics::{update_kinematics, KinematicsData};
+use singular_model::{ModelOptions, RobotModel, UrdfSource};
 
 use super::families::{CaseDraft, Draw, Family, GoalDraft};
 use super::geometry::ArmGeometry;
@@ -193,7 +193,7 @@ fn starts_from_seed(model: &RobotModel, s: &Scenario) -> bool {
         nalgebra::Translation3::from(r.position),
         UnitQuaternion::from_rotation_matrix(&r.rotation),
     );
-    kinematics::solve_ik(model, &target, &q, [true; 6]).1 < 1e-9
+    singular_kinematics::solve_ik(model, &target, &q, [true; 6]).1 < 1e-9
 }
 
 const CHECK_CONTROLLER: &str = "[controllers.osc_type2]\nkind = \"osc_type2\"\n";

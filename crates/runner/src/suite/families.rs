@@ -3,9 +3,9 @@
 //! named singular set, so every path passes where it claims to; the start is then solved by
 //! inverse kinematics in [`super::generate`] and rejected when unreachable.
 
-use kinematics::KinematicsData;
 use nalgebra::{DVector, Isometry3, UnitQuaternion, Vector3};
-use robot_model::RobotModel;
+use singular_kinematics::KinematicsData;
+use singular_model::RobotModel;
 
 use super::geometry::{tip_pose, zeros_in, ArmGeometry};
 use super::rng::SplitMix64;
@@ -197,7 +197,8 @@ impl<'a> Draw<'a> {
                 self.sign() * self.deg(20.0, 160.0),
                 self.deg(-60.0, 60.0),
             ]);
-            let ok = |f: &singularity::Sinusoid, x: f64| f.eval(x).abs() >= 0.3 * f.amplitude();
+            let ok =
+                |f: &singular_analysis::Sinusoid, x: f64| f.eval(x).abs() >= 0.3 * f.amplitude();
             if ok(&st.shoulder, q[1]) && ok(&st.wrist, q[4]) {
                 return q;
             }
@@ -209,7 +210,7 @@ impl<'a> Draw<'a> {
         &mut self,
         q: &mut DVector<f64>,
         j: usize,
-        factor: singularity::Sinusoid,
+        factor: singular_analysis::Sinusoid,
     ) -> Option<()> {
         let l = &self.model.joints()[j].limits;
         let z = zeros_in(&factor, l.lower, l.upper);

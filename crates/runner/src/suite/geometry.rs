@@ -2,11 +2,11 @@
 //! of a 3-1-2 arm, joint angles that zero a named determinant factor, and the unavoidable
 //! position error of a goal (its distance to the reachable workspace). Setup only: allocates.
 
-use controllers::{Goal, Trajectory};
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use nalgebra::{DVector, Isometry3, Matrix3, Vector3};
-use robot_model::RobotModel;
-use singularity::{ArmStructure, Sinusoid};
+use singular_analysis::{ArmStructure, Sinusoid};
+use singular_control::{Goal, Trajectory};
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_model::RobotModel;
 
 /// What the generator knows about one arm.
 pub struct ArmGeometry {

@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use nalgebra::{Isometry3, Vector3};
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
-use sim::{Environment, Obstacle, RapierEnv};
+use singular_model::{ModelOptions, RobotModel, UrdfSource};
+use singular_sim::{Environment, Obstacle, RapierEnv};
 
 /// A generic raised pose of the NTU arm (rad).
 pub const Q0: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];

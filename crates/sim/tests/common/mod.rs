@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
-use kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
 use nalgebra::{DVector, Vector3};
-use robot_model::{ModelOptions, RobotModel, UrdfSource};
+use singular_kinematics::{forward_kinematics, mass_matrix, DynamicsData, KinematicsData};
+use singular_model::{ModelOptions, RobotModel, UrdfSource};
 
 /// Every robot shipped in `robots/`.
 pub const ROBOTS: [&str; 4] = [
@@ -19,8 +19,12 @@ pub const ROBOTS: [&str; 4] = [
 pub const NTU: &str = "ntu_arm/ntu_arm.urdf";
 
 pub fn robot_path(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../robots")
+    // the workspace's `robots/`, from this crate or from the workspace's test crate
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .map(|dir| dir.join("robots"))
+        .find(|dir| dir.is_dir())
+        .expect("the workspace's robots/ folder")
         .join(rel)
 }
 
@@ -108,12 +112,14 @@ pub const RAISED: [f64; 6] = [0.3, -0.5, 0.4, -1.0, -0.7, 0.6];
 
 /// The NTU arm in rapier, released without torque from [`RAISED`] above a table whose top is at
 /// z = −0.3: it falls onto the table. Returns the environment and the table.
-pub fn ntu_over_table(options: &sim::RapierOptions) -> (sim::RapierEnv, sim::ObstacleId) {
-    use sim::Environment;
+pub fn ntu_over_table(
+    options: &singular_sim::RapierOptions,
+) -> (singular_sim::RapierEnv, singular_sim::ObstacleId) {
+    use singular_sim::Environment;
     let (src, model) = load(NTU);
-    let mut env = sim::RapierEnv::new(&src.robot, &model, options).unwrap();
+    let mut env = singular_sim::RapierEnv::new(&src.robot, &model, options).unwrap();
     let table = env
-        .add_obstacle(&sim::Obstacle::cuboid(
+        .add_obstacle(&singular_sim::Obstacle::cuboid(
             Vector3::new(1.0, 1.0, 0.05),
             nalgebra::Isometry3::translation(0.0, 0.0, -0.35),
         ))

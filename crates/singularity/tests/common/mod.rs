@@ -2,10 +2,10 @@
 //! random numbers, one-call analysis, and the D-H frame 0 of the NTU arms.
 #![allow(dead_code)]
 
-use kinematics::{forward_kinematics, tip_jacobian, world_from_link, KinematicsData};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use robot_model::{ModelOptions, RobotModel};
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_kinematics::{forward_kinematics, tip_jacobian, world_from_link, KinematicsData};
+use singular_model::{ModelOptions, RobotModel};
 
 pub const DEG: f64 = std::f64::consts::PI / 180.0;
 

@@ -1,20 +1,20 @@
 //! Prints the RMS/max position error table of every controller on the stand-in scenarios of
-//! theory §6.5 (NTU arm, ideal variant, the control stack on `sim::IdealEnv` at 1 kHz with joint stops).
+//! theory §6.5 (NTU arm, ideal variant, the control stack on `singular_sim::IdealEnv` at 1 kHz with joint stops).
 //!
-//! `cargo run --release -p controllers --example stand_in_table [-- trace KIND SCENARIO]`
+//! `cargo run --release -p singular-tests --example stand_in_table [-- trace KIND SCENARIO]`
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 use common::plant::Plant;
 use common::stand_in::{self, Scenario};
-use controllers::ControllerSpec;
 use nalgebra::DVector;
-use robot_model::{ModelOptions, RobotModel};
+use singular_control::ControllerSpec;
+use singular_model::{ModelOptions, RobotModel};
 
 fn main() {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../robots/ntu_arm/ntu_arm_ideal.urdf");
+        .join("../robots/ntu_arm/ntu_arm_ideal.urdf");
     let model = RobotModel::from_file(path, &ModelOptions::default()).expect("NTU arm");
     let scenarios: Vec<Scenario> = vec![
         stand_in::boundary(&model, 0.05).unwrap(),

@@ -9,8 +9,8 @@ mod common;
 use common::plant::Plant;
 use common::stand_in;
 use common::*;
-use controllers::*;
 use nalgebra::{DVector, Rotation3, Vector3};
+use singular_control::*;
 
 const VELOCITY_KINDS: [&str; 8] = [
     "pinv",
@@ -135,11 +135,11 @@ fn damped_and_filtered_commands_stay_bounded_at_the_boundary() {
 fn singular_command(theta: [f64; 3]) -> Vector3<f64> {
     let model = planar_3r();
     let task = TaskSelection::Planar.task_space();
-    let mut kin = kinematics::KinematicsData::new(&model);
-    kinematics::update_kinematics(&model, &mut kin, &qv(&theta), &DVector::zeros(3));
-    let params = singularity::AnalysisParams::for_model(&model);
-    let mut data = singularity::SingularityData::new(&model, task);
-    singularity::analyze(&model, &kin, &params, &mut data);
+    let mut kin = singular_kinematics::KinematicsData::new(&model);
+    singular_kinematics::update_kinematics(&model, &mut kin, &qv(&theta), &DVector::zeros(3));
+    let params = singular_analysis::AnalysisParams::for_model(&model);
+    let mut data = singular_analysis::SingularityData::new(&model, task);
+    singular_analysis::analyze(&model, &kin, &params, &mut data);
     let u = data.report.scaled.u.column(2);
     let l = params.length();
     Vector3::new(u[0] * l, u[1] * l, u[2]).normalize() * 0.1

@@ -5,15 +5,16 @@
 //! on all four test robots released from random raised poses (the wrist whips at tens of
 //! rad/s) and with the NTU arm falling onto a table and resting on it.
 //!
-//! `cargo test --release -p sim --features rapier-upstream-check --test upstream_check -- --nocapture`
+//! `cargo test --release -p singular-tests --features rapier-upstream-check --test upstream_check -- --nocapture`
 #![cfg(feature = "rapier-upstream-check")]
 
+#[path = "../../crates/sim/tests/common/mod.rs"]
 mod common;
 
 use common::{load, ntu_over_table, Lcg, ROBOTS};
 use nalgebra::DVector;
-use sim::rapier::dynamics::upstream_check;
-use sim::{Environment, RapierEnv, RapierOptions};
+use singular_sim::rapier::dynamics::upstream_check;
+use singular_sim::{Environment, RapierEnv, RapierOptions};
 
 #[test]
 fn patched_mass_matrices_match_upstream() {

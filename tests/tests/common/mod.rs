@@ -7,10 +7,10 @@ pub mod stand_in;
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Vector3};
-use robot_model::{ModelOptions, RobotModel};
+use singular_model::{ModelOptions, RobotModel};
 
 pub fn robots() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots")
 }
 
 pub fn load(rel: &str) -> RobotModel {
@@ -44,7 +44,7 @@ pub fn qdeg(v: &[f64]) -> DVector<f64> {
 
 /// world_from_frame0 of the NTU arms (link `base`).
 pub fn world_from_base(model: &RobotModel) -> Isometry3<f64> {
-    controllers::world_from_fixed_link(model, "base").unwrap()
+    singular_control::world_from_fixed_link(model, "base").unwrap()
 }
 
 /// A point given in D-H frame 0, in the world.

@@ -18,10 +18,10 @@ mod common;
 use common::plant::{Plant, RunLog};
 use common::stand_in::{self, Scenario};
 use common::*;
-use controllers::*;
 use nalgebra::DVector;
+use singular_control::*;
 
-fn run(model: &robot_model::RobotModel, spec: &ControllerSpec, sc: &Scenario) -> RunLog {
+fn run(model: &singular_model::RobotModel, spec: &ControllerSpec, sc: &Scenario) -> RunLog {
     let ctrl = spec.build(model).unwrap();
     let log = Plant::new(model, ctrl, sc.goal.clone()).run(&sc.q0, &DVector::zeros(6), sc.duration);
     assert!(
@@ -47,7 +47,7 @@ fn paper(p: OscType2Params) -> ControllerSpec {
     })
 }
 
-fn type1_and_type2(model: &robot_model::RobotModel, sc: &Scenario) -> [(String, RunLog); 3] {
+fn type1_and_type2(model: &singular_model::RobotModel, sc: &Scenario) -> [(String, RunLog); 3] {
     let kinds = ["osc_type2", "osc_svf", "osc_dls"];
     kinds.map(|k| {
         let spec = if k == "osc_type2" {

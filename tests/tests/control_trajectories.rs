@@ -6,8 +6,8 @@
 mod common;
 
 use common::*;
-use controllers::*;
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use singular_control::*;
 
 fn check_fd(traj: &dyn Trajectory, t0: f64, t1: f64) {
     let h = 1e-6;

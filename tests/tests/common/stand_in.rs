@@ -5,9 +5,9 @@
 use nalgebra::{
     DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
-use robot_model::RobotModel;
+use singular_model::RobotModel;
 
-use controllers::{Goal, Line, MinJerk, OrientationProfile, Waypoints};
+use singular_control::{Goal, Line, MinJerk, OrientationProfile, Waypoints};
 
 /// A scenario: goal, start state and duration.
 #[derive(Debug, Clone)]
@@ -23,7 +23,7 @@ pub struct Scenario {
 }
 
 fn frame0(model: &RobotModel) -> Result<Isometry3<f64>, String> {
-    controllers::world_from_fixed_link(model, "base").map_err(|e| e.to_string())
+    singular_control::world_from_fixed_link(model, "base").map_err(|e| e.to_string())
 }
 
 fn p0(w: &Isometry3<f64>, p: [f64; 3]) -> Vector3<f64> {
@@ -46,7 +46,7 @@ fn ik(
         UnitQuaternion::from_rotation_matrix(&r),
     );
     let seed = DVector::from_iterator(6, seed_deg.iter().map(|d| d.to_radians()));
-    let (q, residual) = kinematics::solve_ik(model, &target, &seed, [true; 6]);
+    let (q, residual) = singular_kinematics::solve_ik(model, &target, &seed, [true; 6]);
     if residual < 1e-12 {
         Ok(q)
     } else {

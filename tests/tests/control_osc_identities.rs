@@ -7,14 +7,14 @@ mod common;
 
 use common::plant::Plant;
 use common::*;
-use controllers::*;
-use controllers::{osc_solve, LambdaInverse, OscWorkspace};
-use kinematics::{
+use nalgebra::{DMatrix, DVector, Vector6};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_control::*;
+use singular_control::{osc_solve, LambdaInverse, OscWorkspace};
+use singular_kinematics::{
     cholesky_factor, coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData,
     KinematicsData,
 };
-use nalgebra::{DMatrix, DVector, Vector6};
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
 
 struct State {
     kin: KinematicsData,
@@ -79,7 +79,7 @@ fn minv(dy: &DynamicsData) -> DMatrix<f64> {
     for c in 0..6 {
         let mut e = DVector::zeros(6);
         e[c] = 1.0;
-        kinematics::cholesky_solve_in_place(&dy.chol, &mut e);
+        singular_kinematics::cholesky_solve_in_place(&dy.chol, &mut e);
         out.set_column(c, &e);
     }
     out

@@ -1,14 +1,14 @@
-//! The ideal plant of the controllers' tests: a [`ControlStack`] ticking `sim::IdealEnv` (RK4
+//! The ideal plant of the controllers' tests: a [`ControlStack`] ticking `singular_sim::IdealEnv` (RK4
 //! on the model's own dynamics, joint stops on unless asked otherwise), and the per-tick log
 //! the tests and the stand-in table read.
 
-use controllers::{
+use nalgebra::{DVector, Vector3};
+use singular_control::{
     CommandKind, ControlStack, Controller, ControllerSpec, Diagnostics, Goal, ModeTracker, Status,
     Trajectory, Transition,
 };
-use nalgebra::{DVector, Vector3};
-use robot_model::RobotModel;
-use sim::{Environment, IdealEnv, IdealOptions};
+use singular_model::RobotModel;
+use singular_sim::{Environment, IdealEnv, IdealOptions};
 
 /// Control period of every test loop (s).
 pub const DT: f64 = 1e-3;

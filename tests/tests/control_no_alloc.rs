@@ -2,7 +2,7 @@
 //! singularity analysis and the controller step) neither allocates nor panics, for every controller kind, over 1000
 //! steps on the NTU arm whose state passes near and through the shoulder (q2 = 0), wrist
 //! (q5 = 90°) and boundary (q4 = 0) singularities. Also the test plant's tick
-//! (the stack on `sim::IdealEnv`: RK4 with joint stops).
+//! (the stack on `singular_sim::IdealEnv`: RK4 with joint stops).
 //!
 //! A counting global allocator counts allocations made on the test thread while armed.
 
@@ -13,9 +13,9 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
-use controllers::*;
-use kinematics::KinematicsData;
 use nalgebra::{DVector, Rotation3, Vector3};
+use singular_control::*;
+use singular_kinematics::KinematicsData;
 
 struct Counting;
 
@@ -74,7 +74,7 @@ fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
     let model = ntu_ideal();
     let mut kin = KinematicsData::new(&model);
     let (q0, _) = path(0, 1000);
-    kinematics::forward_kinematics(&model, &mut kin, &q0);
+    singular_kinematics::forward_kinematics(&model, &mut kin, &q0);
     let start = kin.world_from_tip;
     let p = start.translation.vector;
     let r = start.rotation.to_rotation_matrix();

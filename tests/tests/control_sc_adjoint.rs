@@ -7,10 +7,10 @@ mod common;
 
 use common::plant::Plant;
 use common::*;
-use controllers::*;
-use controllers::{ScInput, ScOutput, ScState};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
-use singularity::{adjugate_from_svd, analyze, AnalysisParams, SingularityData};
+use singular_analysis::{adjugate_from_svd, analyze, AnalysisParams, SingularityData};
+use singular_control::*;
+use singular_control::{ScInput, ScOutput, ScState};
 
 /// A constant-velocity reference (the SC method follows a direction, not a pose).
 struct Direction {
@@ -45,13 +45,13 @@ fn planar_2r_params() -> ScAdjointParams {
 
 #[test]
 fn planar_2r_adjugate_numbers_of_case_11() {
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     let task = TaskSelection::PlanarPosition.task_space();
-    let mut kin = kinematics::KinematicsData::new(&model);
+    let mut kin = singular_kinematics::KinematicsData::new(&model);
     let mut data = SingularityData::new(&model, task);
     let params = AnalysisParams::for_model(&model);
     let mut adj = DMatrix::zeros(2, 2);
-    kinematics::update_kinematics(&model, &mut kin, &qv(&[0.0, 0.1]), &qv(&[0.0, 0.0]));
+    singular_kinematics::update_kinematics(&model, &mut kin, &qv(&[0.0, 0.1]), &qv(&[0.0, 0.0]));
     analyze(&model, &kin, &params, &mut data);
     assert!((data.report.det.unwrap() - 0.0998334).abs() < 1e-7);
     adjugate_from_svd(&data.report.raw, &mut adj);
@@ -69,7 +69,7 @@ fn planar_2r_adjugate_numbers_of_case_11() {
     let u = DVector::from_vec(vec![0.6, -0.8]);
     assert!((j * &adj * &u - &u * data.report.det.unwrap()).norm() < 1e-14);
     // at the stretched pose: adj J = [[1, 0], [−2, 0]]
-    kinematics::update_kinematics(&model, &mut kin, &qv(&[0.0, 0.0]), &qv(&[0.0, 0.0]));
+    singular_kinematics::update_kinematics(&model, &mut kin, &qv(&[0.0, 0.0]), &qv(&[0.0, 0.0]));
     analyze(&model, &kin, &params, &mut data);
     adjugate_from_svd(&data.report.raw, &mut adj);
     let expect = [[1.0, 0.0], [-2.0, 0.0]];
@@ -82,12 +82,12 @@ fn planar_2r_adjugate_numbers_of_case_11() {
 
 /// The SC core at one configuration of the planar 2R for a world command `u`.
 fn core_at(theta: [f64; 2], u: [f64; 2], cancel: bool) -> (DVector<f64>, ScOutput, DMatrix<f64>) {
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     let task = TaskSelection::PlanarPosition.task_space();
-    let mut kin = kinematics::KinematicsData::new(&model);
+    let mut kin = singular_kinematics::KinematicsData::new(&model);
     let mut data = SingularityData::new(&model, task);
     let params = AnalysisParams::for_model(&model);
-    kinematics::update_kinematics(&model, &mut kin, &qv(&theta), &qv(&[0.0, 0.0]));
+    singular_kinematics::update_kinematics(&model, &mut kin, &qv(&theta), &qv(&[0.0, 0.0]));
     analyze(&model, &kin, &params, &mut data);
     let l = params.length();
     let x = DVector::from_vec(vec![u[0] / l, u[1] / l]);
@@ -152,7 +152,7 @@ fn three_motion_patterns_at_the_stretched_2r() {
 /// Runs the SC controller with a constant direction command through the ideal velocity loop and
 /// checks `J q̇ ∥ ẋ_r` at every step. Returns (θ2 history, statuses, EE velocity along u).
 fn run_direction(
-    model: &robot_model::RobotModel,
+    model: &singular_model::RobotModel,
     p: ScAdjointParams,
     q0: &[f64],
     v: Vector3<f64>,
@@ -189,7 +189,7 @@ fn run_direction(
 
 #[test]
 fn planar_2r_radial_command_passes_theta2_zero_and_folds_back() {
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     // radially outward from θ = (0, 0.1): natural motion, self-motion at θ2 = 0, EE returns
     let (qs, st, along, worst) = run_direction(
         &model,
@@ -217,7 +217,7 @@ fn planar_2r_radial_command_passes_theta2_zero_and_folds_back() {
 
 #[test]
 fn planar_2r_tangential_command_escapes_through_theta2_zero() {
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     let (qs, st, along, worst) = run_direction(
         &model,
         planar_2r_params(),
@@ -290,7 +290,7 @@ fn sc_on_the_ntu_arm_keeps_the_direction_at_the_shoulder_singularity() {
     })
     .build(&model)
     .unwrap();
-    let v = controllers::FixedFrame::resolve(&model, Some("base"))
+    let v = singular_control::FixedFrame::resolve(&model, Some("base"))
         .unwrap()
         .vector(&Vector3::new(0.05, 0.0, 0.0));
     let goal = Direction {
@@ -321,7 +321,7 @@ fn sc_on_the_ntu_arm_keeps_the_direction_at_the_shoulder_singularity() {
 #[test]
 fn planar_2r_boundary_motion_along_the_workspace_circle() {
     // the EE commanded along the boundary circle (radius 2) from the stretched pose
-    let model = robot_model::sample::planar_2r();
+    let model = singular_model::sample::planar_2r();
     let p = ScAdjointParams {
         gain: 10.0,
         ..planar_2r_params()

@@ -4,12 +4,12 @@
 
 mod common;
 
-use controllers::{
+use nalgebra::{DMatrix, DVector};
+use singular_analysis::Svd;
+use singular_control::{
     dls_selective_solve, dls_solve, dls_variable_solve, pinv_solve, sr_damping, sr_inverse_solve,
     svf_filter, svf_solve, variable_damping_squared,
 };
-use nalgebra::{DMatrix, DVector};
-use singularity::Svd;
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -119,7 +119,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         dls_solve(
             &j,
             &xd,
-            &controllers::DlsParams::new(0.05, 20.0).unwrap(),
+            &singular_control::DlsParams::new(0.05, 20.0).unwrap(),
             &mut qd,
         );
         worst[0] = worst[0].max(qd.norm());
@@ -136,7 +136,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         dls_selective_solve(
             &svd,
             &xd,
-            &controllers::DlsSelectiveParams::default(),
+            &singular_control::DlsSelectiveParams::default(),
             &mut qd,
         );
         worst[3] = worst[3].max(qd.norm());
@@ -146,7 +146,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
             &j,
             &xd,
             w,
-            &controllers::SrInverseParams::default(),
+            &singular_control::SrInverseParams::default(),
             &mut qd,
         );
         worst[4] = worst[4].max(qd.norm());

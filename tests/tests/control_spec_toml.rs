@@ -7,9 +7,9 @@
 mod common;
 
 use common::*;
-use controllers::*;
 use nalgebra::DVector;
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_control::*;
 
 const EXAMPLES: &[&str] = &[
     "kind = \"pinv\"\nrank_tolerance = 1e-6\ngain = 20.0",
@@ -151,11 +151,11 @@ fn bad_inputs_are_a_status_not_a_panic() {
             .unwrap()
             .build(&model)
             .unwrap();
-        let mut kin = kinematics::KinematicsData::new(&model);
+        let mut kin = singular_kinematics::KinematicsData::new(&model);
         let mut data = SingularityData::new(&model, TaskSpace::full());
         // NaN state
         let q = DVector::from_element(6, f64::NAN);
-        kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
+        singular_kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
         analyze(&model, &kin, &params, &mut data);
         let ctx = context(&model, &kin, &data, &params, &goal);
         let sol = ctrl.step(&ctx);
@@ -164,7 +164,7 @@ fn bad_inputs_are_a_status_not_a_panic() {
         // an analysis for another task or another state is refused
         let mut other = SingularityData::new(&model, TaskSpace::position());
         let q = qdeg(&[10.0, 50.0, 0.0, -60.0, 10.0, 0.0]);
-        kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
+        singular_kinematics::update_kinematics(&model, &mut kin, &q, &DVector::zeros(6));
         analyze(&model, &kin, &params, &mut other);
         let ctx = context(&model, &kin, &other, &params, &goal);
         assert_eq!(
@@ -174,7 +174,7 @@ fn bad_inputs_are_a_status_not_a_panic() {
         );
         analyze(&model, &kin, &params, &mut data);
         let q2 = qdeg(&[11.0, 50.0, 0.0, -60.0, 10.0, 0.0]);
-        kinematics::update_kinematics(&model, &mut kin, &q2, &DVector::zeros(6));
+        singular_kinematics::update_kinematics(&model, &mut kin, &q2, &DVector::zeros(6));
         let ctx = context(&model, &kin, &data, &params, &goal);
         assert_eq!(
             ctrl.step(&ctx).status,
@@ -230,8 +230,8 @@ fn a_state_of_the_wrong_length_is_refused_by_the_stack() {
 /// A step context at t = 0 put together by hand: these checks feed the controller data no
 /// `ControlStack` would build (NaN, another task, a stale analysis).
 fn context<'a>(
-    model: &'a robot_model::RobotModel,
-    kin: &'a kinematics::KinematicsData,
+    model: &'a singular_model::RobotModel,
+    kin: &'a singular_kinematics::KinematicsData,
     analysis: &'a SingularityData,
     analysis_params: &'a AnalysisParams,
     goal: &'a Goal,

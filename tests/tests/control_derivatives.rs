@@ -5,14 +5,14 @@
 mod common;
 
 use common::*;
-use controllers::TaskMap;
-use controllers::{alignment_potential, PotentialWorkspace};
-use kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
-use kinematics::{jacobian_directional, jacobian_partial};
 use nalgebra::{DVector, Matrix6xX, Vector6};
-use singularity::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
+use singular_control::TaskMap;
+use singular_control::{alignment_potential, PotentialWorkspace};
+use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
+use singular_kinematics::{jacobian_directional, jacobian_partial};
 
-fn jac(model: &robot_model::RobotModel, q: &DVector<f64>) -> (Matrix6xX<f64>, KinematicsData) {
+fn jac(model: &singular_model::RobotModel, q: &DVector<f64>) -> (Matrix6xX<f64>, KinematicsData) {
     let mut kin = KinematicsData::new(model);
     forward_kinematics(model, &mut kin, q);
     tip_jacobian(model, &mut kin);
@@ -24,10 +24,10 @@ fn partials_and_directional_derivative_match_finite_differences() {
     let models = [
         ntu(),
         load("puma560/puma560.urdf"),
-        robot_model::sample::planar(&[1.0, 0.7, 0.4]),
+        singular_model::sample::planar(&[1.0, 0.7, 0.4]),
     ];
-    let chain = robot_model::RobotModel::from_urdf_str(
-        &robot_model::sample::serial_chain_urdf(5, true),
+    let chain = singular_model::RobotModel::from_urdf_str(
+        &singular_model::sample::serial_chain_urdf(5, true),
         "chain",
         &Default::default(),
     )
@@ -68,7 +68,7 @@ fn partials_and_directional_derivative_match_finite_differences() {
 }
 
 fn potential_at(
-    model: &robot_model::RobotModel,
+    model: &singular_model::RobotModel,
     q: &DVector<f64>,
     d: &Vector6<f64>,
     eps: f64,
