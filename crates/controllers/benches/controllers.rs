@@ -4,7 +4,7 @@
 //! pieces: kinematics alone, analysis alone, the DLS Cholesky core alone, and a DLS step
 //! without the analysis (FK + J + Cholesky core).
 //!
-//! Targets (issue 4): DLS step via Cholesky ≤ 300 ns; SVD-based velocity step ≤ 2 µs; full OSC
+//! Targets: DLS step via Cholesky ≤ 300 ns; SVD-based velocity step ≤ 2 µs; full OSC
 //! type-II step ≤ 3 µs.
 
 use std::hint::black_box;
