@@ -56,7 +56,7 @@ fn bench_json(extra: &[&str]) -> (Value, Vec<String>, Vec<String>) {
     (v, measured, skipped)
 }
 
-/// The names `bench/peers.py` and issue 15's readers look up.
+/// The stage names `bench/peers.py` and other readers of `singular bench --json` look up.
 const READ_BY_TOOLS: [&str; 9] = [
     "fk_jacobian",
     "mass_matrix",
