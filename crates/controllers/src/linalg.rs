@@ -8,7 +8,7 @@
 //! path (`osc/solve6.rs`) uses nalgebra's fixed-size `Cholesky` and `SymmetricEigen` on stack
 //! matrices; and [`damped_solve6`], the constant-damping DLS hot path, fuses `J Jᵀ + λ² I`, its
 //! factor and both solves on stack arrays. nalgebra's `Cholesky` measured 9–37 % slower than
-//! that fused kernel and 100 ns slower on M (`bench/README.md`, "The dynamics terms of a torque
+//! that fused kernel and 100 ns slower on M (`bench/RESULTS.md`, "The dynamics terms of a torque
 //! tick"), so those two stay hand-written. None of them allocates.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};

@@ -4,7 +4,7 @@
 //! uses nalgebra's fixed-size `Cholesky`).
 //!
 //! Written out rather than taken from nalgebra: `Cholesky::new_unchecked` on M's reused buffer
-//! measured 100 ns slower (`bench/README.md`, "The dynamics terms of a torque tick"). Neither
+//! measured 100 ns slower (`bench/RESULTS.md`, "The dynamics terms of a torque tick"). Neither
 //! allocates.
 
 use std::ops::{Index, IndexMut};

@@ -2,7 +2,7 @@
 //! limit rows, `PhysicsPipeline::step`, state read-back, contact collection) and the pair
 //! counts rapier works through, in two states: a gravity-compensated hover (free) and the arm
 //! resting on a table (contact). The stages inside `PhysicsPipeline::step` are split by
-//! sampling it with `perf` (bench/README.md, "Profile of the rapier step").
+//! sampling it with `perf` (bench/RESULTS.md, "The rapier step: profile and cuts").
 //!
 //! `cargo bench -p singular-sim --bench step_profile [-- seconds]`; `SINGULAR_PROFILE_STATE=free|contact`
 //! runs one state only (for `perf record`).

@@ -9,7 +9,7 @@
 //! velocity limit (a motor target never exceeds it). That is exact unless a joint gains more
 //! than `|q̇| + v_max + MARGIN / (2 dt)` (≥ 25 rad/s at 1 ms) within one step; such a joint
 //! meets its limit one step late. On the NTU arm this saves 9–11 % of the step
-//! (bench/README.md, "Profile of the rapier step").
+//! (bench/RESULTS.md, "The rapier step: profile and cuts").
 
 use rapier3d_f64::dynamics::{JointAxesMask, JointAxis, MultibodyJointSet};
 

@@ -124,7 +124,7 @@ pub struct ReachModel {
 
 impl ReachModel {
     /// Builds the reach model for `model` and `task` (allocates; part of the 0.26 ms a
-    /// six-joint control stack takes to build, `bench/README.md`).
+    /// six-joint control stack takes to build, `bench/RESULTS.md`, "Throughput of experiments").
     pub fn new(model: &RobotModel, task: TaskSpace) -> Self {
         let n = model.dof();
         let mut kin = KinematicsData::new(model);
