@@ -123,7 +123,7 @@ pub fn run_scene(
     // --- the user's scene --------------------------------------------------------------------
     let mut world = PhysicsWorld::new();
     world.integration_parameters.dt = 1e-3;
-    let dt = world.integration_parameters.dt;
+    let dt = singular_sim::world_dt(&world);
 
     // the arm, at the world origin, with the world settings it needs (gravity, contacts)
     let mut arm = singular_sim::insert_arm(&mut world, &src.robot, &model, &q_start)?;

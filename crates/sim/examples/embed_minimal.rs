@@ -3,8 +3,13 @@
 //! physics step. The glue is the block between the two `glue` comments of [`run`].
 //!
 //! ```sh
-//! cargo run -p singular-sim --example embed_minimal
+//! cargo run -p singular-sim --features controllers --example embed_minimal
+//! # the same file on rapier's f32 build (`rapier3d`), as in a bevy_rapier3d app:
+//! cargo run -p singular-sim --no-default-features --features f32,controllers --example embed_minimal
 //! ```
+//!
+//! The glue is the same for both precisions: the scene's numbers are the engine's `Real`, the
+//! model and the controller's are f64, and `singular_sim` converts at the boundary.
 //!
 //! The controller is the type-II paper's type-II OSC (`osc_type2`); the goal is a 10 cm minimum-jerk
 //! line from the arm's start pose across the shoulder singular set s2 = 0 (the path of
@@ -79,7 +84,7 @@ pub fn run(urdf: &Path, seconds: f64) -> Result<Tracking, Box<dyn std::error::Er
 
     // --- glue: begin ---
     let mut arm = singular_sim::insert_arm(&mut world, &src.robot, &model, &q0)?;
-    let dt = world.integration_parameters.dt;
+    let dt = singular_sim::world_dt(&world);
     let mut stack = ControlStack::from_specs(&model, &spec, &goal, &q0, dt)?;
     for k in 0..(seconds / dt).round() as usize {
         singular_sim::step_world(&mut world, &mut arm, k as f64 * dt, &mut stack)?;

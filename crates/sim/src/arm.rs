@@ -12,20 +12,20 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
-use rapier3d_f64::dynamics::{
+use crate::rapier::dynamics::{
     JointAxesMask, JointAxis, MotorModel, Multibody, MultibodyJoint, MultibodyJointHandle,
     MultibodyJointSet, RigidBodyHandle, RigidBodySet,
 };
-use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
-use rapier3d_f64::math::{Pose, Vector};
+use crate::rapier::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
+use crate::rapier::math::{Pose, Vector};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use singular_model::urdf_rs;
 use singular_model::{LinkId, RobotModel};
 
 use crate::arm_attach::{finish_multibody, insert_colliders, insert_joints};
 use crate::arm_build::{body_masses, insert_bodies, walk_chain, Layout};
 use crate::contacts::collect_contacts;
-use crate::convert::{pose_to_na, vector_to_na};
+use crate::convert::{pose_to_na, real, vector_to_na, wide};
 use crate::environment::{check_len, check_state, fit};
 use crate::mesh::MeshCollision;
 use crate::plugin::ArmController;
@@ -116,7 +116,7 @@ pub struct ArmHandles {
     /// Held velocity targets (clamped), model order.
     qd_cmd: Vec<f64>,
     /// Scratch: displacement in rapier's DoF order, and the state read in `step`.
-    disp: Vec<f64>,
+    disp: Vec<crate::Real>,
     q: DVector<f64>,
     qd: DVector<f64>,
 }
@@ -279,7 +279,7 @@ impl ArmHandles {
     fn link<'a>(
         j: &JointMap,
         mb: &'a Multibody,
-    ) -> Result<&'a rapier3d_f64::dynamics::MultibodyLink, SimError> {
+    ) -> Result<&'a crate::rapier::dynamics::MultibodyLink, SimError> {
         mb.link(j.link_id)
             .filter(|l| l.rigid_body_handle() == j.child)
             .ok_or(SimError::MissingHandle {
@@ -303,8 +303,8 @@ impl ArmHandles {
         let v = mb.generalized_velocity();
         for (i, j) in self.joints.iter().enumerate() {
             let link = Self::link(j, mb)?;
-            q[i] = link.joint().coords()[j.coord];
-            qd[i] = v.get(link.assembly_id()).copied().unwrap_or(f64::NAN);
+            q[i] = wide(link.joint().coords()[j.coord]);
+            qd[i] = v.get(link.assembly_id()).copied().map_or(f64::NAN, wide);
         }
         Ok(())
     }
@@ -348,14 +348,14 @@ impl ArmHandles {
             })?;
             link.joint = MultibodyJoint::new(link.joint.data, link.joint.kinematic);
             if let Some(d) = disp.get_mut(a) {
-                *d = q[i];
+                *d = real(q[i]);
             }
         }
         mb.apply_displacements(disp);
         for (i, j) in joints.iter().enumerate() {
             let a = Self::link(j, mb)?.assembly_id();
             if let Some(v) = mb.generalized_velocity_mut().get_mut(a) {
-                *v = qd[i];
+                *v = real(qd[i]);
             }
         }
         mb.forward_kinematics(bodies, true);
@@ -398,22 +398,22 @@ impl ArmHandles {
             let axis = pose.rotation * j.axis_in_child;
             if j.rotational {
                 if let Some(rb) = bodies.get_mut(j.child) {
-                    rb.add_torque(axis * tau, false);
+                    rb.add_torque(axis * real(tau), false);
                 }
                 if !j.parent_is_root {
                     if let Some(rb) = bodies.get_mut(j.parent) {
-                        rb.add_torque(-axis * tau, false);
+                        rb.add_torque(-axis * real(tau), false);
                     }
                 }
             } else {
                 // the joint origin is the child body's frame origin
                 let point = pose.translation;
                 if let Some(rb) = bodies.get_mut(j.child) {
-                    rb.add_force_at_point(axis * tau, point, false);
+                    rb.add_force_at_point(axis * real(tau), point, false);
                 }
                 if !j.parent_is_root {
                     if let Some(rb) = bodies.get_mut(j.parent) {
-                        rb.add_force_at_point(-axis * tau, point, false);
+                        rb.add_force_at_point(-axis * real(tau), point, false);
                     }
                 }
             }
@@ -439,8 +439,8 @@ impl ArmHandles {
             let data = &mut link.joint.data;
             if on {
                 data.set_motor_model(j.rapier_axis, MotorModel::ForceBased)
-                    .set_motor_velocity(j.rapier_axis, v, gain)
-                    .set_motor_max_force(j.rapier_axis, j.effort);
+                    .set_motor_velocity(j.rapier_axis, real(v), real(gain))
+                    .set_motor_max_force(j.rapier_axis, real(j.effort));
             } else {
                 data.motor_axes.remove(JointAxesMask::from(j.rapier_axis));
             }
@@ -587,13 +587,13 @@ impl ArmHandles {
             assembly.push(Self::link(j, mb)?.assembly_id());
         }
         let mut minv = DMatrix::<f64>::zeros(n, n);
-        let mut e = DVector::<f64>::zeros(nd);
+        let mut e = DVector::<crate::Real>::zeros(nd);
         for (c, &ac) in assembly.iter().enumerate() {
             e.fill(0.0);
             e[ac] = 1.0;
             mb.inv_augmented_mass().solve_mut(&mut e);
             for (r, &ar) in assembly.iter().enumerate() {
-                minv[(r, c)] = e[ar];
+                minv[(r, c)] = wide(e[ar]);
             }
         }
         let minv = (&minv + minv.transpose()) * 0.5;

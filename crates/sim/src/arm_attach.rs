@@ -3,18 +3,18 @@
 
 use std::collections::HashMap;
 
-use nalgebra::Vector3;
-use rapier3d_f64::dynamics::{
+use crate::rapier::dynamics::{
     GenericJointBuilder, JointAxesMask, JointAxis, MultibodyJointSet, RigidBodyHandle, RigidBodySet,
 };
-use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, ColliderSet, SharedShape};
-use rapier3d_f64::math::Pose;
+use crate::rapier::geometry::{ColliderBuilder, ColliderHandle, ColliderSet, SharedShape};
+use crate::rapier::math::Pose;
+use nalgebra::Vector3;
 use singular_model::urdf_rs::{self, Geometry};
 use singular_model::{JointKind, LinkId, PackagePath, RobotModel};
 
 use crate::arm::{ArmOptions, JointMap};
 use crate::arm_build::{all_links, joint_el, link_el, unsupported, Layout};
-use crate::convert::pose_from_urdf;
+use crate::convert::{pose_from_urdf, real};
 use crate::mesh::mesh_shape;
 use crate::{Shape, SimError};
 
@@ -104,7 +104,7 @@ pub(crate) fn insert_colliders(
             let co = ColliderBuilder::new(shape)
                 .position(pose)
                 .density(0.0)
-                .friction(friction)
+                .friction(real(friction))
                 .build();
             let h = colliders.insert_with_parent(co, body_handles[b], bodies);
             list.push((h, link_id));
@@ -137,7 +137,7 @@ pub(crate) fn insert_joints(
             .local_frame2(f.frame2)
             .contacts_enabled(false);
         if options.joint_limits && f.kind != JointKind::Continuous {
-            jb = jb.limits(rapier_axis, [mj.limits.lower, mj.limits.upper]);
+            jb = jb.limits(rapier_axis, [real(mj.limits.lower), real(mj.limits.upper)]);
         }
         let parent = body_handles[f.parent_body];
         let child = body_handles[i + 1];
@@ -230,8 +230,8 @@ pub(crate) fn finish_multibody(
             ));
         }
         let a = link.assembly_id();
-        mb.damping_mut()[a] = model.joints()[i].damping;
-        mb.frictions_mut()[a] = model.joints()[i].friction;
+        mb.damping_mut()[a] = real(model.joints()[i].damping);
+        mb.frictions_mut()[a] = real(model.joints()[i].friction);
     }
     mb.update_rigid_bodies(bodies, true);
     Ok(())

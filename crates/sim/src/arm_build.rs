@@ -4,14 +4,16 @@
 
 use std::collections::HashMap;
 
+use crate::rapier::dynamics::{MassProperties, RigidBodyBuilder, RigidBodyHandle, RigidBodySet};
+use crate::rapier::math::{Pose, Rotation, Vector};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
-use rapier3d_f64::dynamics::{MassProperties, RigidBodyBuilder, RigidBodyHandle, RigidBodySet};
-use rapier3d_f64::math::{Pose, Rotation, Vector};
 use singular_model::urdf_rs::{self, JointType};
 use singular_model::{JointKind, RobotModel};
 
 use crate::arm::ArmOptions;
-use crate::convert::{pose_from_na, pose_from_urdf, pose_to_na, rotation_from_na, vector_from_na};
+use crate::convert::{
+    pose_from_na, pose_from_urdf, pose_to_na, real, rotation_from_na, vector_from_na,
+};
 use crate::SimError;
 
 /// Mass, first moment and inertia about the body origin, accumulated over the links of a body.
@@ -58,7 +60,7 @@ impl MassAcc {
         let principal = eig.eigenvalues.map(|e| e.max(0.0));
         MassProperties::with_principal_inertia_frame(
             vector_from_na(&com),
-            self.mass,
+            real(self.mass),
             vector_from_na(&principal),
             rotation_from_na(&r),
         )
@@ -111,7 +113,7 @@ fn has_inertial(i: &urdf_rs::Inertial) -> bool {
 }
 
 fn unit_axis(uj: &urdf_rs::Joint) -> Result<Vector, SimError> {
-    let [ax, ay, az] = uj.axis.xyz.0;
+    let [ax, ay, az] = uj.axis.xyz.0.map(real);
     let axis = Vector::new(ax, ay, az);
     if !(axis.is_finite() && axis.length() > 1e-9) {
         return Err(unsupported(joint_el(&uj.name), "zero or non-finite <axis>"));
@@ -226,9 +228,9 @@ pub(crate) fn walk_chain(robot: &urdf_rs::Robot, model: &RobotModel) -> Result<L
         let value = lock.get(uj.name.as_str()).copied().unwrap_or(0.0);
         let motion = match uj.joint_type {
             JointType::Revolute | JointType::Continuous => {
-                Pose::from_rotation(Rotation::from_axis_angle(unit_axis(uj)?, value))
+                Pose::from_rotation(Rotation::from_axis_angle(unit_axis(uj)?, real(value)))
             }
-            JointType::Prismatic => Pose::from_translation(unit_axis(uj)? * value),
+            JointType::Prismatic => Pose::from_translation(unit_axis(uj)? * real(value)),
             _ => Pose::IDENTITY,
         };
         let pose = parent_pose * pose_from_urdf(&uj.origin) * motion;

@@ -4,10 +4,10 @@
 //! ecosystem.md §3d) and `contact_clustering = false` (so the solver's impulses live on the
 //! plain manifolds' points).
 
+use crate::rapier::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
 use nalgebra::Point3;
-use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, NarrowPhase};
 
-use crate::convert::vector_to_na;
+use crate::convert::{vector_to_na, wide};
 use crate::{Contact, ContactBody};
 
 /// Rank used to pick which side of a pair is reported as `body`: arm links first, then loose
@@ -64,10 +64,10 @@ pub(crate) fn collect_contacts(
                 out.push(Contact {
                     body,
                     other,
-                    point_world: Point3::new(mid.x, mid.y, mid.z),
+                    point_world: Point3::from(vector_to_na(mid)),
                     normal_world,
-                    depth: -p.dist,
-                    force: p.data.impulse * inv_dt,
+                    depth: -wide(p.dist),
+                    force: wide(p.data.impulse) * inv_dt,
                 });
             }
         }

@@ -1,49 +1,66 @@
 //! The only place where rapier's glam math meets our nalgebra math.
 //!
-//! Rapier 0.36 (f64) uses `glam::DVec3`, `glam::DQuat` and `glamx::DPose3` for its public
-//! math; the rest of the workspace uses nalgebra. Every conversion goes through these
-//! functions, field by field (no reliance on the `From` impls of either crate, whose presence
-//! depends on feature flags), and each has a round-trip test below.
+//! Rapier 0.36 uses glam for its public math (`DVec3`, `DQuat`, `DPose3` in its f64 build;
+//! `Vec3`, `Quat`, `Pose3` in its f32 build); the rest of the workspace uses nalgebra in f64.
+//! Every conversion goes through these functions, field by field (no reliance on the `From`
+//! impls of either crate, whose presence depends on feature flags), and each has a round-trip
+//! test below. [`real`] and [`wide`] are the one place where a scalar changes precision.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use rapier3d_f64::math::{Matrix, Pose, Rotation, Vector};
+
+use crate::rapier::math::{Matrix, Pose, Rotation, Vector};
+use crate::Real;
+
+/// f64 (the model's scalar) → the engine's scalar (a no-op in the f64 build).
+#[inline]
+#[allow(clippy::unnecessary_cast)]
+pub fn real(x: f64) -> Real {
+    x as Real
+}
+
+/// The engine's scalar → f64 (exact in both builds).
+#[inline]
+#[allow(clippy::unnecessary_cast)]
+pub fn wide(x: Real) -> f64 {
+    x as f64
+}
 
 /// glam vector → nalgebra vector.
 #[inline]
 pub fn vector_to_na(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x, v.y, v.z)
+    Vector3::new(wide(v.x), wide(v.y), wide(v.z))
 }
 
 /// nalgebra vector → glam vector.
 #[inline]
 pub fn vector_from_na(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x, v.y, v.z)
+    Vector::new(real(v.x), real(v.y), real(v.z))
 }
 
-/// glam point (a `DVec3` in rapier) → nalgebra point.
+/// glam point (a vector in rapier) → nalgebra point.
 #[inline]
 pub fn point_to_na(p: Vector) -> Point3<f64> {
-    Point3::new(p.x, p.y, p.z)
+    Point3::from(vector_to_na(p))
 }
 
 /// glam unit quaternion → nalgebra unit quaternion (re-normalised, so a slightly denormalised
 /// rapier quaternion still gives a proper rotation).
 #[inline]
 pub fn rotation_to_na(q: Rotation) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+    UnitQuaternion::from_quaternion(Quaternion::new(wide(q.w), wide(q.x), wide(q.y), wide(q.z)))
 }
 
 /// nalgebra unit quaternion → glam quaternion.
 #[inline]
 pub fn rotation_from_na(q: &UnitQuaternion<f64>) -> Rotation {
-    Rotation::from_xyzw(q.i, q.j, q.k, q.w)
+    Rotation::from_xyzw(real(q.i), real(q.j), real(q.k), real(q.w))
 }
 
 /// rapier pose → nalgebra isometry.
 #[inline]
 pub fn pose_to_na(p: &Pose) -> Isometry3<f64> {
     Isometry3::from_parts(
-        Translation3::new(p.translation.x, p.translation.y, p.translation.z),
+        Translation3::from(vector_to_na(p.translation)),
         rotation_to_na(p.rotation),
     )
 }
@@ -61,26 +78,27 @@ pub fn pose_from_na(iso: &Isometry3<f64>) -> Pose {
 #[inline]
 pub fn matrix_from_na(m: &Matrix3<f64>) -> Matrix {
     Matrix::from_cols(
-        Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
-        Vector::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]),
-        Vector::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]),
+        vector_from_na(&m.column(0).into_owned()),
+        vector_from_na(&m.column(1).into_owned()),
+        vector_from_na(&m.column(2).into_owned()),
     )
 }
 
 /// glam 3×3 matrix → nalgebra matrix.
 #[inline]
 pub fn matrix_to_na(m: &Matrix) -> Matrix3<f64> {
-    Matrix3::new(
-        m.x_axis.x, m.y_axis.x, m.z_axis.x, m.x_axis.y, m.y_axis.y, m.z_axis.y, m.x_axis.z,
-        m.y_axis.z, m.z_axis.z,
-    )
+    Matrix3::from_columns(&[
+        vector_to_na(m.x_axis),
+        vector_to_na(m.y_axis),
+        vector_to_na(m.z_axis),
+    ])
 }
 
 /// URDF `<origin xyz rpy>` → rapier pose. URDF rpy are fixed-axis roll, pitch, yaw:
 /// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (the convention of nalgebra's `from_euler_angles`).
 pub fn pose_from_urdf(p: &singular_model::urdf_rs::Pose) -> Pose {
-    let [x, y, z] = p.xyz.0;
-    let [roll, pitch, yaw] = p.rpy.0;
+    let [x, y, z] = p.xyz.0.map(real);
+    let [roll, pitch, yaw] = p.rpy.0.map(real);
     let r = Rotation::from_rotation_z(yaw)
         * Rotation::from_rotation_y(pitch)
         * Rotation::from_rotation_x(roll);
@@ -91,6 +109,11 @@ pub fn pose_from_urdf(p: &singular_model::urdf_rs::Pose) -> Pose {
 mod tests {
     use super::*;
     use singular_model::urdf_rs;
+
+    /// A tolerance written for the f64 engine, scaled to the engine's precision.
+    fn tol(f64_tol: f64) -> f64 {
+        f64_tol * wide(Real::EPSILON) / f64::EPSILON
+    }
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
@@ -111,10 +134,12 @@ mod tests {
         let mut s = 1;
         for _ in 0..100 {
             let v = Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s)) * 1e3;
-            assert_eq!(vector_to_na(vector_from_na(&v)), v);
+            // exact in f64; one rounding per component in f32
+            let rounding = tol(0.0) + v.amax() * wide(Real::EPSILON);
+            assert!((vector_to_na(vector_from_na(&v)) - v).amax() <= rounding);
             let g = vector_from_na(&v);
             assert_eq!(vector_from_na(&vector_to_na(g)), g);
-            assert_eq!(point_to_na(g).coords, v);
+            assert!((point_to_na(g).coords - v).amax() <= rounding);
         }
     }
 
@@ -125,12 +150,12 @@ mod tests {
             let iso = random_iso(&mut s);
             let q = iso.rotation;
             let back = rotation_to_na(rotation_from_na(&q));
-            assert!(back.angle_to(&q) < 1e-15);
+            assert!(back.angle_to(&q) < tol(1e-15));
             // the same rotation acts the same way on a vector
             let v = Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
             let a = q * v;
             let b = vector_to_na(rotation_from_na(&q) * vector_from_na(&v));
-            assert!((a - b).norm() < 1e-14);
+            assert!((a - b).norm() < tol(1e-14));
         }
     }
 
@@ -141,19 +166,19 @@ mod tests {
             let a = random_iso(&mut s);
             let b = random_iso(&mut s);
             let back = pose_to_na(&pose_from_na(&a));
-            assert!((back.translation.vector - a.translation.vector).norm() < 1e-15);
-            assert!(back.rotation.angle_to(&a.rotation) < 1e-15);
+            assert!((back.translation.vector - a.translation.vector).norm() < tol(1e-15));
+            assert!(back.rotation.angle_to(&a.rotation) < tol(1e-15));
             // composition and point transform agree in both libraries
             let ab_na = a * b;
             let ab_gl = pose_to_na(&(pose_from_na(&a) * pose_from_na(&b)));
-            assert!((ab_na.translation.vector - ab_gl.translation.vector).norm() < 1e-13);
-            assert!(ab_na.rotation.angle_to(&ab_gl.rotation) < 1e-14);
+            assert!((ab_na.translation.vector - ab_gl.translation.vector).norm() < tol(1e-13));
+            assert!(ab_na.rotation.angle_to(&ab_gl.rotation) < tol(1e-14));
             let p = Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
             let pa = a * p;
             let pg = point_to_na(pose_from_na(&a) * vector_from_na(&p.coords));
-            assert!((pa - pg).norm() < 1e-13);
+            assert!((pa - pg).norm() < tol(1e-13));
             let inv = pose_to_na(&pose_from_na(&a).inverse());
-            assert!((inv.translation.vector - a.inverse().translation.vector).norm() < 1e-13);
+            assert!((inv.translation.vector - a.inverse().translation.vector).norm() < tol(1e-13));
         }
     }
 
@@ -162,11 +187,13 @@ mod tests {
         let mut s = 4;
         for _ in 0..50 {
             let m = Matrix3::from_fn(|_, _| lcg(&mut s));
-            assert_eq!(matrix_to_na(&matrix_from_na(&m)), m);
+            assert!(
+                (matrix_to_na(&matrix_from_na(&m)) - m).amax() <= m.amax() * wide(Real::EPSILON)
+            );
             let v = Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
             let a = m * v;
             let b = vector_to_na(matrix_from_na(&m) * vector_from_na(&v));
-            assert!((a - b).norm() < 1e-14);
+            assert!((a - b).norm() < tol(1e-14));
         }
     }
 
@@ -181,8 +208,11 @@ mod tests {
             };
             let g = pose_to_na(&pose_from_urdf(&pose));
             let n = UnitQuaternion::from_euler_angles(r, p, y);
-            assert!(g.rotation.angle_to(&n) < 1e-14);
-            assert_eq!(g.translation.vector, Vector3::new(0.1, -0.2, 0.3));
+            assert!(g.rotation.angle_to(&n) < tol(1e-14));
+            assert!(
+                (g.translation.vector - Vector3::new(0.1, -0.2, 0.3)).amax()
+                    <= tol(0.0) + 0.3 * wide(Real::EPSILON)
+            );
         }
     }
 }

@@ -22,7 +22,7 @@
 //! env.read_state(&mut q, &mut qd);                  // sense
 //! env.apply_torques(&[0.0; 6]).unwrap();            // actuate (held until replaced)
 //! let report = env.step().unwrap();                 // advance dt
-//! assert!((report.time - 1e-3).abs() < 1e-15);
+//! assert!((report.time - 1e-3).abs() < 1e-9);
 //! ```
 #![warn(missing_docs)]
 
@@ -54,11 +54,29 @@ pub use mesh::{mesh_shape, MeshCollision};
 pub use pair_filter::{filter_arm_self_pairs, ARM_GROUP};
 pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};
-pub use scene::{check_world, configure_world, insert_arm, insert_arm_with, step_world};
+pub use scene::{check_world, configure_world, insert_arm, insert_arm_with, step_world, world_dt};
 pub use shapes::{DynamicObject, ObjectId, Obstacle, ObstacleId, Shape, DEFAULT_FRICTION};
 #[cfg(feature = "controllers")]
 pub use stack_adapter::solution_command;
 
-/// The exact rapier this crate is built on (`rapier3d-f64`), for plugin users who build their
-/// own scene around [`ArmHandles`].
+#[cfg(not(any(feature = "f64", feature = "f32")))]
+compile_error!("singular-sim needs one engine precision: the feature `f64` (default) or `f32`");
+#[cfg(all(feature = "f64", feature = "f32"))]
+compile_error!(
+    "singular-sim's features `f64` and `f32` exclude each other: one rapier per build \
+     (`default-features = false, features = [\"f32\"]` for the f32 engine)"
+);
+
+/// The exact rapier this crate is built on, for plugin users who build their own scene around
+/// [`ArmHandles`]: `rapier3d-f64` with the feature `f64` (default), `rapier3d` with `f32`.
+#[cfg(all(feature = "f32", not(feature = "f64")))]
+pub use rapier3d as rapier;
+/// The exact rapier this crate is built on, for plugin users who build their own scene around
+/// [`ArmHandles`]: `rapier3d-f64` with the feature `f64` (default), `rapier3d` with `f32`.
+#[cfg(feature = "f64")]
 pub use rapier3d_f64 as rapier;
+
+/// The engine's scalar (`f64` or `f32`, by feature). The model, the kinematics and the
+/// controllers are f64 throughout; values cross into the engine's precision only in
+/// `convert.rs` and where a builder takes a scalar.
+pub type Real = rapier::math::Real;

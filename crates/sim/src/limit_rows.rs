@@ -11,8 +11,9 @@
 //! meets its limit one step late. On the NTU arm this saves 9–11 % of the step
 //! (bench/RESULTS.md, "The rapier step: profile and cuts").
 
-use rapier3d_f64::dynamics::{JointAxesMask, JointAxis, MultibodyJointSet};
+use crate::rapier::dynamics::{JointAxesMask, JointAxis, MultibodyJointSet};
 
+use crate::convert::wide;
 use crate::{ArmHandles, SimError};
 
 /// Distance (rad or m) always covered by the reach test.
@@ -46,8 +47,8 @@ impl LimitRows {
                 Some(Row {
                     link,
                     axis,
-                    lower: l.min,
-                    upper: l.max,
+                    lower: wide(l.min),
+                    upper: wide(l.max),
                     v_max,
                     on: true,
                 })

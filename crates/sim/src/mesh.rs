@@ -3,8 +3,9 @@
 
 use std::path::Path;
 
-use rapier3d_f64::geometry::SharedShape;
-use rapier3d_f64::math::Vector;
+use crate::convert::real;
+use crate::rapier::geometry::SharedShape;
+use crate::rapier::math::Vector;
 
 /// How a collision mesh becomes a collider shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -52,9 +53,9 @@ pub fn mesh_shape(
         let offset = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
         vertices.extend(m.vertices.iter().map(|v| {
             Vector::new(
-                f64::from(v[0]) * scale[0],
-                f64::from(v[1]) * scale[1],
-                f64::from(v[2]) * scale[2],
+                real(f64::from(v[0]) * scale[0]),
+                real(f64::from(v[1]) * scale[1]),
+                real(f64::from(v[2]) * scale[2]),
             )
         }));
         indices.extend(

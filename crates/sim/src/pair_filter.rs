@@ -8,7 +8,7 @@
 //! those pairs before they are created. The pairs with obstacles and loose objects keep
 //! rapier's default groups (member of all, filter all) and are unchanged.
 
-use rapier3d_f64::geometry::{ColliderSet, Group, InteractionGroups, InteractionTestMode};
+use crate::rapier::geometry::{ColliderSet, Group, InteractionGroups, InteractionTestMode};
 
 use crate::ArmHandles;
 

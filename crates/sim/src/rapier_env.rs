@@ -2,14 +2,14 @@
 
 use std::collections::HashMap;
 
+use crate::rapier::dynamics::{RigidBodyBuilder, RigidBodyHandle};
+use crate::rapier::geometry::{ColliderBuilder, ColliderHandle};
+use crate::rapier::pipeline::PhysicsWorld;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
-use rapier3d_f64::dynamics::{RigidBodyBuilder, RigidBodyHandle};
-use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle};
-use rapier3d_f64::pipeline::PhysicsWorld;
 use singular_model::{urdf_rs, RobotModel};
 
 use crate::contacts::collect_contacts;
-use crate::convert::{pose_from_na, pose_to_na, vector_from_na, vector_to_na};
+use crate::convert::{pose_from_na, pose_to_na, real, vector_from_na, vector_to_na, wide};
 use crate::environment::{check_state, fit};
 use crate::limit_rows::LimitRows;
 use crate::pair_filter::filter_arm_self_pairs;
@@ -133,7 +133,7 @@ impl RapierEnv {
         // the model's gravity is given in its root frame
         world.gravity = vector_from_na(&(options.arm.world_from_root.rotation * model.gravity()));
         let p = &mut world.integration_parameters;
-        p.dt = options.dt;
+        p.dt = real(options.dt);
         p.num_solver_iterations = options.substeps;
         p.num_internal_pgs_iterations = options.pgs_iterations;
         p.contact_recycling = false;
@@ -185,7 +185,7 @@ impl RapierEnv {
         let friction = check_friction("obstacle", obstacle.friction)?;
         let co = ColliderBuilder::new(shape)
             .position(pose_from_na(&obstacle.pose) * fix)
-            .friction(friction)
+            .friction(real(friction))
             .build();
         let h = self.world.colliders.insert(co);
         let id = ObstacleId(self.obstacles.len());
@@ -217,8 +217,8 @@ impl RapierEnv {
         );
         let co = ColliderBuilder::new(shape)
             .position(fix)
-            .mass(object.mass)
-            .friction(friction)
+            .mass(real(object.mass))
+            .friction(real(friction))
             .build();
         let h = self
             .world
@@ -285,7 +285,7 @@ impl RapierEnv {
                 &mut self.world.multibody_joints,
                 self.q_good.as_slice(),
                 self.qd_good.as_slice(),
-                self.world.integration_parameters.dt,
+                wide(self.world.integration_parameters.dt),
             )?;
         }
         Ok(())
@@ -402,14 +402,14 @@ impl Environment for RapierEnv {
         }
         self.q_good.copy_from(&self.q_tmp);
         self.qd_good.copy_from(&self.qd_tmp);
-        self.time = t0 + self.world.integration_parameters.dt;
+        self.time = t0 + wide(self.world.integration_parameters.dt);
 
         let arm = &self.arm;
         let others = &self.others;
         collect_contacts(
             &self.world.narrow_phase,
             &self.world.colliders,
-            self.world.integration_parameters.dt,
+            wide(self.world.integration_parameters.dt),
             |h| {
                 arm.collider_link(h)
                     .map(ContactBody::Link)
@@ -431,7 +431,7 @@ impl Environment for RapierEnv {
     }
 
     fn dt(&self) -> f64 {
-        self.world.integration_parameters.dt
+        wide(self.world.integration_parameters.dt)
     }
 
     fn contacts(&self) -> &[Contact] {

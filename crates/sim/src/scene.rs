@@ -14,12 +14,12 @@
 //! refuses (a clear [`SimError::InvalidOption`]) a world whose recycling was switched back on.
 //! [`check_world`] checks all three without changing anything.
 
+use crate::rapier::pipeline::PhysicsWorld;
 use nalgebra::DVector;
-use rapier3d_f64::pipeline::PhysicsWorld;
 use singular_model::urdf_rs;
 use singular_model::RobotModel;
 
-use crate::convert::vector_from_na;
+use crate::convert::{vector_from_na, vector_to_na};
 use crate::plugin::ArmController;
 use crate::{Actuation, ArmHandles, ArmOptions, FlushDenormals, SimError};
 
@@ -87,7 +87,7 @@ pub fn check_world(
     }
     let want = world_gravity(model, options);
     let g = world.gravity;
-    let got = nalgebra::Vector3::new(g.x, g.y, g.z);
+    let got = vector_to_na(g);
     if (got - want).norm() > 1e-9 * want.norm().max(1.0) {
         return Err(SimError::InvalidOption {
             name: "gravity",
@@ -113,6 +113,12 @@ fn check_recycling(world: &PhysicsWorld) -> Result<(), SimError> {
         });
     }
     Ok(())
+}
+
+/// `world => dt`: the world's step (s) in the controllers' f64, whichever precision the engine
+/// is built with, for `ControlStack::from_specs` and the tick times.
+pub fn world_dt(world: &PhysicsWorld) -> f64 {
+    crate::convert::wide(world.integration_parameters.dt)
 }
 
 /// One control tick and one physics step of `world`, with FTZ/DAZ on for both:

@@ -1,10 +1,10 @@
 //! Shapes of the things the arm can touch: static obstacles and loose (dynamic) objects.
 
+use crate::rapier::geometry::SharedShape;
+use crate::rapier::math::{Pose, Rotation};
 use nalgebra::{Isometry3, Unit, Vector3};
-use rapier3d_f64::geometry::SharedShape;
-use rapier3d_f64::math::{Pose, Rotation};
 
-use crate::convert::vector_from_na;
+use crate::convert::{real, vector_from_na};
 use crate::SimError;
 
 /// A primitive shape, in its own frame. Cylinders and capsules are along **z**, as in URDF
@@ -52,13 +52,14 @@ impl Shape {
         let bad = |m: String| SimError::InvalidObject { what, message: m };
         let positive = |name: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
-                Ok(v)
+                Ok(real(v))
             } else {
                 Err(bad(format!("{name} must be finite and > 0 (got {v})")))
             }
         };
         // rapier's cylinder is along y; Rx(+90°) takes y to z.
-        let y_to_z = Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
+        let y_to_z =
+            Pose::from_rotation(Rotation::from_rotation_x(real(std::f64::consts::FRAC_PI_2)));
         Ok(match self {
             Shape::Box { half_extents: h } => (
                 SharedShape::cuboid(
@@ -92,7 +93,7 @@ impl Shape {
                     )));
                 }
                 (
-                    SharedShape::capsule_z(half_height, positive("radius", radius)?),
+                    SharedShape::capsule_z(real(half_height), positive("radius", radius)?),
                     Pose::IDENTITY,
                 )
             }

@@ -1,5 +1,6 @@
 //! Pins: rapier's link poses (built from the URDF by `ArmHandles`) equal the model's forward
-//! kinematics to ≤ 1e-9 m / rad at random configurations, for every shipped robot.
+//! kinematics to ≤ 1e-9 m / rad at random configurations, for every shipped robot (64 f32
+//! machine epsilons on the f32 engine).
 
 mod common;
 
@@ -25,7 +26,10 @@ fn rapier_link_poses_equal_model_fk() {
             // the state reads back exactly as set
             let (mut q2, mut qd2) = (DVector::zeros(0), DVector::zeros(0));
             env.read_state(&mut q2, &mut qd2);
-            assert!((&q2 - &q).amax() < 1e-12, "{rel}: q read back {q2} vs {q}");
+            assert!(
+                (&q2 - &q).amax() < common::tol(1e-12, 16.0),
+                "{rel}: q read back {q2} vs {q}"
+            );
             env.world_from_links(&mut poses);
             forward_kinematics(&model, &mut kin, &q);
             for (k, link) in model.links().iter().enumerate() {
@@ -35,12 +39,12 @@ fn rapier_link_poses_equal_model_fk() {
                 let dr = poses[k].rotation.angle_to(&expected.rotation);
                 worst = (worst.0.max(dp), worst.1.max(dr));
                 assert!(
-                    dp <= 1e-9,
+                    dp <= common::tol(1e-9, 64.0),
                     "{rel}: link {} position off by {dp:e} m",
                     link.name
                 );
                 assert!(
-                    dr <= 1e-9,
+                    dr <= common::tol(1e-9, 64.0),
                     "{rel}: link {} rotation off by {dr:e} rad",
                     link.name
                 );
@@ -70,7 +74,9 @@ fn poses_also_match_after_stepping() {
     env.world_from_links(&mut poses);
     for (k, link) in model.links().iter().enumerate() {
         let e = world_from_link(&model, &kin, model.link_id(&link.name).unwrap());
-        assert!((poses[k].translation.vector - e.translation.vector).norm() < 1e-9);
-        assert!(poses[k].rotation.angle_to(&e.rotation) < 1e-9);
+        assert!(
+            (poses[k].translation.vector - e.translation.vector).norm() < common::tol(1e-9, 64.0)
+        );
+        assert!(poses[k].rotation.angle_to(&e.rotation) < common::tol(1e-9, 64.0));
     }
 }

@@ -1,6 +1,7 @@
 //! Pins: the joint-space mass matrix seen through rapier (its augmented-mass LU with zero
 //! armature and damping, permuted from rapier's DoF order by `assembly_id`) equals the model's
-//! CRBA M to ≤ 1e-9 relative — so rapier got every URDF inertial, rotated origins included.
+//! CRBA M to ≤ 1e-9 relative (64 f32 epsilons on the f32 engine) — so rapier got every URDF
+//! inertial, rotated origins included.
 
 mod common;
 
@@ -27,7 +28,10 @@ fn rapier_mass_matrix_equals_model() {
             mass_matrix(&model, &kin, &mut dy);
             let err = (&m_rapier - &dy.mass_matrix).norm() / dy.mass_matrix.norm();
             worst = worst.max(err);
-            assert!(err <= 1e-9, "{rel}: ‖ΔM‖/‖M‖ = {err:e} at q = {q}");
+            assert!(
+                err <= common::tol(1e-9, 64.0),
+                "{rel}: ‖ΔM‖/‖M‖ = {err:e} at q = {q}"
+            );
         }
         eprintln!("{rel}: worst ‖ΔM‖/‖M‖ = {worst:.1e}");
     }
@@ -56,5 +60,5 @@ fn rotated_inertial_origin_is_honoured() {
     forward_kinematics(&model, &mut kin, &q);
     mass_matrix(&model, &kin, &mut dy);
     let err = (&m - &dy.mass_matrix).norm() / dy.mass_matrix.norm();
-    assert!(err <= 1e-9, "‖ΔM‖/‖M‖ = {err:e}");
+    assert!(err <= common::tol(1e-9, 64.0), "‖ΔM‖/‖M‖ = {err:e}");
 }

@@ -1,6 +1,7 @@
 //! Pins: the body-torque-pair actuation injects exactly the commanded joint torque — with
 //! gravity off, τ on one joint from rest gives q̈ = M⁻¹τ of the model (≤ 1e-6 relative) — and
-//! gravity compensation with the model's g(q) holds the arm (drift ≤ 1e-6 rad over 1 s).
+//! gravity compensation with the model's g(q) holds the arm (drift ≤ 1e-6 rad over 1 s); on the
+//! f32 engine 1024 and 2048 f32 epsilons.
 
 mod common;
 
@@ -50,7 +51,7 @@ fn single_joint_torque_gives_model_acceleration() {
                 let err = common::rel(&measured, &predicted.into_owned(), 1e-12);
                 worst = worst.max(err);
                 assert!(
-                    err <= 1e-6,
+                    err <= common::tol(1e-6, 1024.0),
                     "{rel} trial {trial} joint {j}: q̈ {measured} vs M⁻¹τ {}, rel {err:e}",
                     minv.column(j) * t
                 );
@@ -82,7 +83,7 @@ fn gravity_compensation_holds_the_arm() {
         drift = drift.max((&q - &q0).amax());
     }
     eprintln!("gravity compensation: max |q − q0| over 1 s = {drift:.1e} rad");
-    assert!(drift <= 1e-6, "drift {drift:e} rad");
+    assert!(drift <= common::tol(1e-6, 2048.0), "drift {drift:e} rad");
 
     // and without compensation the same arm falls (the test is not vacuous)
     env.set_state(&q0, &zero).unwrap();

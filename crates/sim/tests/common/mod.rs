@@ -18,6 +18,17 @@ pub const ROBOTS: [&str; 4] = [
 
 pub const NTU: &str = "ntu_arm/ntu_arm.urdf";
 
+/// The engine's machine epsilon, as f64 (2.2e-16 in the default build, 1.2e-7 with `f32`).
+#[allow(clippy::unnecessary_cast)] // an f32 -> f64 widening in the f32 build
+pub const ENGINE_EPS: f64 = singular_sim::Real::EPSILON as f64;
+
+/// A bound written for the f64 engine, or `eps_multiple` machine epsilons of the engine's
+/// precision, whichever is larger: the f64 build keeps its bound, the f32 build gets one
+/// scaled to its rounding.
+pub fn tol(f64_bound: f64, eps_multiple: f64) -> f64 {
+    f64_bound.max(eps_multiple * ENGINE_EPS)
+}
+
 pub fn robot_path(rel: &str) -> PathBuf {
     // the workspace's `robots/`, from this crate or from the workspace's test crate
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
