@@ -21,25 +21,22 @@ pub mod suite;
 mod trace;
 
 pub use compare::{compare, CompareOutput};
-pub use disk::{
-    available_bytes, bytes_per_sample, check_recording_fits, estimate_recording, RecordingEstimate,
-    SAMPLE_BASE_BYTES, SAMPLE_BYTES_PER_JOINT, SAMPLE_BYTES_PER_LINK,
-};
+pub use disk::{available_bytes, bytes_per_sample, check_recording_fits};
 pub use expect::check_expectations;
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
 pub use observe::{collect_arm_contacts, RecordingSampler, StepView};
 pub use quickbench::{quick_bench, BenchLine, BenchSkip, QuickBench};
-pub use report::{markdown_table, write_report, ReportRun};
+pub use report::{write_report, ReportRun};
 pub use run::{
-    build_stack, check_buildable, exit_errors, is_handling, obstacles_urdf, prepare,
-    recording_path, run_one, Prepared, RunOptions, RunOutput,
+    build_stack, check_buildable, exit_errors, obstacles_urdf, prepare, recording_path, run_one,
+    Prepared, RunOptions, RunOutput,
 };
 pub use scenario::{
     Engine, Expectations, MeshCollisionSpec, ObstacleSpec, RecordingSpec, RobotSpec, Scenario,
     ShapeSpec, SimSpec, MAX_COMPARE_STEPS, MAX_DURATION_S, MAX_OBSTACLES, MAX_SCENARIO_BYTES,
     MAX_STEPS, SCENARIO_VERSION,
 };
-pub use trace::{ModeChange, RunSummary, SummaryAccumulator, Trace};
+pub use trace::{ModeChange, RunSummary, Trace};
 
 /// Everything that can stop a scenario before or during a run.
 #[derive(Debug, thiserror::Error)]
