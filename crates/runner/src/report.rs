@@ -14,7 +14,7 @@ static FONT: Once = Once::new();
 /// Registers the embedded font once (plots need one for text).
 pub(crate) fn ensure_font() {
     FONT.call_once(|| {
-        // DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVu-LICENSE.txt), embedded so
+        // DejaVu Sans (Bitstream Vera licence, see crates/runner/assets/fonts/DejaVu-LICENSE.txt), embedded so
         // plots have text on machines without fonts.
         let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
