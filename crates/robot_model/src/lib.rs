@@ -11,6 +11,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod compile;
 mod error;
 mod inertial;
 mod limits;
