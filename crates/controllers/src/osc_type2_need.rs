@@ -35,6 +35,12 @@ use crate::fold_rate::{fold_rate, FoldRateWorkspace};
 use crate::osc::{solve, LambdaInverse, Prepared, TorqueCommon};
 use crate::solution::Status;
 
+/// A collapsed direction is reported as a singularity (`internal_collapsed`,
+/// `boundary_fold_back`) only while its σ̃ is below this multiple of the analysis's
+/// near-singular threshold (0.035 by default: σ̃ ≤ 0.105); a direction cut with a larger σ̃ is
+/// cut by the limits alone and reported `saturated`. [STAND-IN]
+pub const COLLAPSE_SPAN: f64 = 3.0;
+
 /// What the boundary projection of one tick did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct ReachProjection {
@@ -204,6 +210,8 @@ pub(crate) fn need_step(
     let share = p.limit_share;
     let mut h = [0.0f64; 6];
     let mut min_ratio = 1.0f64;
+    // σ̃ of the direction with the smallest σ̃_i/h_i
+    let mut sigma_limiting = f64::INFINITY;
     let dyn_ = &common.dynamics;
     // directions the SVD has: min(m, n). An arm with fewer joints than task rows (a 5-joint
     // arm on the full task) has no joint direction for the others: they get no gain, and are
@@ -255,8 +263,9 @@ pub(crate) fn need_step(
         }
         let f = p.sigma_floor;
         *hi = (sigma.powi(4) + need.powi(4) + f.powi(4)).sqrt().sqrt();
-        if *hi > 0.0 {
-            min_ratio = min_ratio.min(sigma / *hi);
+        if *hi > 0.0 && sigma / *hi < min_ratio {
+            min_ratio = sigma / *hi;
+            sigma_limiting = sigma;
         }
     }
     // escape from a collapsed Type-2 direction (and damping of it)
@@ -338,10 +347,15 @@ pub(crate) fn need_step(
         min_ratio < 0.5
     };
     let near_boundary = ctx.analysis.report.classification.boundary_indicator < 2.0 * p.indicator;
-    common.sol.status = if st.folding || (st.collapsed && near_boundary) {
+    // a direction cut by the limits is a singularity only where its σ̃ is small; elsewhere the
+    // limits bind (torque or velocity limits, a joint held short of its stop): `saturated`
+    let singular = sigma_limiting <= COLLAPSE_SPAN * ctx.analysis_params.near_singular_threshold;
+    common.sol.status = if st.folding || (st.collapsed && singular && near_boundary) {
         Status::BoundaryFoldBack
-    } else if st.collapsed {
+    } else if st.collapsed && singular {
         Status::InternalCollapsed
+    } else if st.collapsed {
+        Status::Saturated
     } else {
         Status::Tracking
     };

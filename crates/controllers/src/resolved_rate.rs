@@ -2,14 +2,15 @@
 //!
 //! [`ResolvedRate`] is the thin [`Controller`] over a matrix-level [`VelocityMethod`]: it builds
 //! the scaled task Jacobian `J̃ = W J` and the scaled reference `ẋ̃_r = W (ẋ_d + K e)`, calls the
-//! method, enforces the joint velocity limits (whole-vector scaling, direction kept) and fills
-//! the tracking diagnostics.
+//! method, enforces the joint velocity limits (whole-vector scaling, direction kept) and the
+//! joint position limits (`joint_stops.rs`), and fills the tracking diagnostics.
 
 use nalgebra::{DMatrix, DVector, Vector6};
 use singular_analysis::{SingularityReport, TaskSpace};
 use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
+use crate::joint_stops::JointStops;
 use crate::limits::{all_finite, scale_to_limits, JointLimitSet};
 use crate::solution::{CommandKind, Solution, Status};
 use crate::task::{tip_state, TaskMap, TrackingError};
@@ -55,6 +56,7 @@ pub struct ResolvedRate<M> {
     pub method: M,
     map: TaskMap,
     limits: JointLimitSet,
+    stops: JointStops,
     j_raw: DMatrix<f64>,
     j_scaled: DMatrix<f64>,
     xd_raw: DVector<f64>,
@@ -76,6 +78,7 @@ impl<M: VelocityMethod> ResolvedRate<M> {
             method,
             map,
             limits: JointLimitSet::from_model(model),
+            stops: JointStops::from_model(model),
             j_raw: DMatrix::zeros(m, n),
             j_scaled: DMatrix::zeros(m, n),
             xd_raw: DVector::zeros(m),
@@ -172,7 +175,13 @@ impl<M: VelocityMethod> Controller for ResolvedRate<M> {
         }
         let s = scale_to_limits(&mut self.sol.command, &self.limits.velocity);
         self.sol.diagnostics.saturation_scale = s;
-        if s < 1.0 {
+        let held = self.stops.hold_velocity(
+            &ctx.kin.q,
+            &mut self.sol.command,
+            &self.j_scaled,
+            &self.limits.velocity,
+        );
+        if s < 1.0 || held > 0 {
             self.sol.diagnostics.saturated = true;
             if self.sol.status == Status::Tracking {
                 self.sol.status = Status::Saturated;

@@ -56,14 +56,25 @@ impl SummaryObserver {
         &mut self.acc.summary
     }
 
-    /// Counts a step at which a joint is beyond its position (1 mrad slack) or velocity limit.
+    /// Counts a step at which a joint is beyond its position (1 mrad slack) or velocity limit,
+    /// and a step at which a joint is within 1e-3 rad (or m) of a position limit (both engines:
+    /// the measured q, before the tick).
     pub fn check_limits(&mut self, model: &RobotModel, q: &DVector<f64>, qd: &DVector<f64>) {
+        let s = &mut self.acc.summary;
         for (j, joint) in model.joints().iter().enumerate() {
             let l = &joint.limits;
             if q[j] < l.lower - 1e-3 || q[j] > l.upper + 1e-3 || qd[j].abs() > l.velocity * 1.001 {
-                self.acc.summary.limit_violations += 1;
+                s.limit_violations += 1;
                 break;
             }
+        }
+        if model
+            .joints()
+            .iter()
+            .zip(q.iter())
+            .any(|(joint, x)| x - joint.limits.lower <= 1e-3 || joint.limits.upper - x <= 1e-3)
+        {
+            s.joint_limit_steps += 1;
         }
     }
 

@@ -213,7 +213,8 @@ fn build_env(
             &p.model,
             &singular_sim::IdealOptions {
                 dt: s.sim.dt,
-                ..Default::default()
+                // the stops rapier enforces (`ArmOptions::joint_limits`, on by default)
+                position_limits: true,
             },
         )?),
         Engine::Rapier => {

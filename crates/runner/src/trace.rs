@@ -76,6 +76,8 @@ pub struct RunSummary {
     /// Steps at which a joint was beyond a position or velocity limit, or a command was clamped
     /// to a limit.
     pub limit_violations: u64,
+    /// Steps at which a joint was within 1e-3 (rad or m) of a position limit, or beyond it.
+    pub joint_limit_steps: u64,
     /// Status transitions.
     pub mode_changes: Vec<ModeChange>,
     /// Status at the end.
@@ -127,6 +129,7 @@ impl SummaryAccumulator {
                 max_torque: 0.0,
                 nan_count: 0,
                 limit_violations: 0,
+                joint_limit_steps: 0,
                 mode_changes: Vec::new(),
                 final_status: String::new(),
                 steps: 0,

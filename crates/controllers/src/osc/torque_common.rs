@@ -2,6 +2,7 @@
 //! task Jacobians, the OSC workspace, the joint-velocity barrier, limits and the solution.
 
 use super::*;
+use crate::joint_stops::JointStops;
 
 /// Gain of the joint-velocity barrier of the torque controllers (N·m·s/rad). [STAND-IN]
 pub const VELOCITY_GUARD_GAIN: f64 = 2.0;
@@ -12,6 +13,10 @@ pub const VELOCITY_GUARD_GAIN: f64 = 2.0;
 pub(crate) struct TorqueCommon {
     pub map: TaskMap,
     pub limits: JointLimitSet,
+    pub stops: JointStops,
+    /// q and q̇ of the prepared step.
+    pub q: DVector<f64>,
+    pub qd: DVector<f64>,
     pub dynamics: DynamicsData,
     pub j_raw: DMatrix<f64>,
     pub j_scaled: DMatrix<f64>,
@@ -45,6 +50,9 @@ impl TorqueCommon {
         Ok(TorqueCommon {
             map,
             limits: JointLimitSet::from_model(model),
+            stops: JointStops::from_model(model),
+            q: DVector::zeros(n),
+            qd: DVector::zeros(n),
             dynamics: DynamicsData::new(model),
             j_raw: DMatrix::zeros(m, n),
             j_scaled: DMatrix::zeros(m, n),
@@ -78,6 +86,8 @@ impl TorqueCommon {
             self.sol.set_invalid();
             return None;
         }
+        self.q.copy_from(&ctx.kin.q);
+        self.qd.copy_from(&ctx.kin.qd);
         singular_kinematics::dynamics_terms(ctx.model, ctx.kin, &mut self.dynamics, &ctx.kin.qd);
         if singular_kinematics::cholesky_factor(&mut self.dynamics).is_err() {
             self.sol.set_invalid();
@@ -129,7 +139,12 @@ impl TorqueCommon {
         out
     }
 
-    /// Velocity guard, torque limits and health; sets `Saturated` on a `Tracking` status.
+    /// Joint position limits, velocity guard, torque limits and health; sets `Saturated` on a
+    /// `Tracking` status.
+    ///
+    /// The position limits hold the joint accelerations the torque produces on the model within
+    /// the bounds of `joint_stops.rs` (the task acceleration the held joints lose is re-solved in
+    /// the others).
     ///
     /// A torque controller cannot command a velocity, so the joint velocity limits are enforced
     /// by a viscous barrier: beyond `|q̇_i| > v_i` the torque `−k_g (|q̇_i| − v_i) sign q̇_i` is
@@ -139,7 +154,18 @@ impl TorqueCommon {
             self.sol.set_invalid();
             return;
         }
-        let mut guarded = false;
+        // the hold predicts q̈ from the torque the joints can give: clip first, hold, clip again
+        let s_first = clip_to_limits(&mut self.sol.command, &self.limits.effort);
+        let held = self.stops.hold_torque(
+            &self.q,
+            &self.qd,
+            &mut self.sol.command,
+            &self.bias,
+            &self.dynamics.mass_matrix,
+            &self.dynamics.chol,
+            &self.j_scaled,
+        );
+        let mut guarded = held > 0;
         for ((t, v), lim) in self
             .sol
             .command
@@ -159,7 +185,7 @@ impl TorqueCommon {
                 self.sol.status = Status::Saturated;
             }
         }
-        let s = clip_to_limits(&mut self.sol.command, &self.limits.effort);
+        let s = s_first.min(clip_to_limits(&mut self.sol.command, &self.limits.effort));
         self.sol.diagnostics.saturation_scale = s;
         if s < 1.0 {
             self.sol.diagnostics.saturated = true;
