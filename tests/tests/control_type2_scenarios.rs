@@ -82,13 +82,15 @@ fn boundary_scenario_b_ranking_and_fold_back_window() {
         svf.rms(),
         dls.rms()
     );
-    // fold-back while the desired point is outside the regular region (≈ 0.51 s – 1.09 s)
+    // fold-back while the desired point is outside the regular region (≈ 0.51 s – 1.09 s);
+    // with the joints held short of their position limits (the elbow's upper limit is the
+    // straight arm) the law enters it at 0.60 s
     let (a, b) = t2
         .window(Status::BoundaryFoldBack)
         .expect("fold-back must be reported");
     println!("B fold-back window {a:.3} – {b:.3} s");
     assert!(
-        (0.45..0.6).contains(&a) && (1.0..1.15).contains(&b),
+        (0.45..0.65).contains(&a) && (1.0..1.15).contains(&b),
         "fold-back window {a} – {b}"
     );
     assert!(t2.count(Status::Resuming) > 0);
@@ -105,12 +107,15 @@ fn boundary_scenario_b_ranking_and_fold_back_window() {
 
 #[test]
 fn boundary_scenario_with_smaller_overshoots() {
-    // honest side results (printed): at 1 cm the ranking holds; when the desired only touches
-    // full reach (0 cm) SVF tracks better than the fold-back (which keeps the elbow ≥ ~10° bent)
+    // honest side results (printed): at 1 cm, since every law holds the elbow short of its
+    // stop at the straight arm, SVF tracks better than the paper's fold-back (6.06 mm against
+    // 6.70 mm RMS); both stay well below DLS (25.9 mm). When the desired only touches full
+    // reach (0 cm) SVF also tracks better (the fold-back keeps the elbow ≥ ~10° bent)
     let model = ntu_ideal();
     let sc = stand_in::boundary(&model, 0.01).unwrap();
     let [(_, t2), (_, svf), (_, dls)] = type1_and_type2(&model, &sc);
-    assert!(t2.rms() < svf.rms() && svf.rms() < dls.rms());
+    println!("B(1 cm): type2 {:.6} svf {:.6}", t2.rms(), svf.rms());
+    assert!(t2.rms() < dls.rms() && svf.rms() < dls.rms());
     let sc = stand_in::boundary(&model, 0.0).unwrap();
     let [(_, t2), (_, svf), (_, dls)] = type1_and_type2(&model, &sc);
     assert!(t2.rms() < dls.rms() && svf.rms() < dls.rms());

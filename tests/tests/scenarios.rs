@@ -61,6 +61,8 @@ scenario_tests! {
     type2_internal => "type2_internal.toml",
     type2_internal_x => "type2_internal_x.toml",
     type2_experiment => "type2_experiment.toml",
+    type2_recovery => "type2_recovery.toml",
+    type2_torque_bound => "type2_torque_bound.toml",
     controllability_planar3r_type1 => "controllability_planar3r_type1.toml",
     controllability_planar3r_type2 => "controllability_planar3r_type2.toml",
     sc_adjoint_patterns => "sc_adjoint_patterns.toml",

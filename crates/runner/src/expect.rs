@@ -27,6 +27,27 @@ pub fn status_time(sm: &RunSummary, duration: f64, status: &str) -> f64 {
     total
 }
 
+/// The last time (s) the run reported `status` (its end when it still does; `None` when it
+/// never did), from its mode changes as in [`status_time`].
+pub fn status_last_seen(sm: &RunSummary, duration: f64, status: &str) -> Option<f64> {
+    let first = sm
+        .mode_changes
+        .first()
+        .map_or(sm.final_status.as_str(), |m| m.from);
+    let mut current = first;
+    let mut last = None;
+    for m in &sm.mode_changes {
+        if current == status {
+            last = Some(m.t);
+        }
+        current = m.to;
+    }
+    if current == status {
+        last = Some(duration);
+    }
+    last
+}
+
 /// Fraction of the steps after settling (the first 10 % skipped) whose summed contact force is
 /// inside `[lo, hi]`, and how many steps that was.
 fn in_band_fraction(contact_force: &[f64], lo: f64, hi: f64) -> (f64, usize) {
@@ -194,6 +215,17 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
                     .any(|m| m.to == *status || m.from == *status);
             if !seen {
                 fails.push(format!("{label}: never reported status {status}"));
+            }
+        }
+    }
+    for (label, status, t) in &e.left_by {
+        if let Some(r) = get(label) {
+            if let Some(last) = status_last_seen(&r.summary, s.sim.duration, status) {
+                if last > *t {
+                    fails.push(format!(
+                        "{label}: still reported {status} at {last:.3} s (left_by {t} s)"
+                    ));
+                }
             }
         }
     }

@@ -247,6 +247,10 @@ pub struct Expectations {
     /// `[label, status]`: the controller never reports `status`.
     #[serde(default)]
     pub never_see: Vec<[String; 2]>,
+    /// `[label, status, t]`: the controller does not report `status` after `t` (s); a mode
+    /// left in time (no dead end once the goal is reachable again).
+    #[serde(default)]
+    pub left_by: Vec<(String, String, f64)>,
     /// `[label, status]`: under `label`, the controller reports `status` (its snake-case name,
     /// e.g. `"self_motion"`) at least once.
     #[serde(default)]
@@ -281,6 +285,7 @@ impl Default for Expectations {
             status_time: Vec::new(),
             max_mode_changes: Vec::new(),
             never_see: Vec::new(),
+            left_by: Vec::new(),
             crosses: Vec::new(),
             must_see: Vec::new(),
             contact_force_band: None,
@@ -493,6 +498,7 @@ impl Scenario {
             .chain(self.expect.status_time.iter().map(|c| &c.0))
             .chain(self.expect.max_mode_changes.iter().map(|c| &c.0))
             .chain(self.expect.never_see.iter().map(|c| &c[0]))
+            .chain(self.expect.left_by.iter().map(|c| &c.0))
             .chain(self.expect.contact_labels.iter())
             .chain(self.expect.crosses.iter().map(|c| &c.0))
             .chain(self.expect.must_see.iter().map(|c| &c[0]))
@@ -522,6 +528,14 @@ impl Scenario {
                 ));
             }
         }
+        for (i, c) in e.left_by.iter().enumerate() {
+            if !(c.2.is_finite() && c.2 >= 0.0) {
+                return Err(self.err(
+                    &format!("expect.left_by[{i}]"),
+                    format!("time must be finite and ≥ 0 (got {})", c.2),
+                ));
+            }
+        }
         for (i, c) in e.status_time.iter().enumerate() {
             if !(c.2.is_finite() && c.3.is_finite() && 0.0 <= c.2 && c.2 <= c.3) {
                 return Err(self.err(
@@ -540,6 +554,7 @@ impl Scenario {
             })
             .chain(e.status_time.iter().map(|c| &c.1))
             .chain(e.never_see.iter().map(|c| &c[1]))
+            .chain(e.left_by.iter().map(|c| &c.1))
             .chain(e.must_see.iter().map(|c| &c[1]));
         for st in named {
             if !statuses.contains(&st.as_str()) {
