@@ -165,6 +165,7 @@ fn run_writes_a_recording_and_json_summary() {
         "max_torque",
         "nan_count",
         "limit_violations",
+        "joint_limit_steps",
         "mode_changes",
         "final_status",
     ] {
