@@ -11,6 +11,7 @@ mod disk;
 mod expect;
 mod map;
 mod observe;
+pub mod path_metrics;
 mod quickbench;
 mod quickbench_engine;
 mod quickbench_record;

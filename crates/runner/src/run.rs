@@ -17,6 +17,7 @@ use singular_record::{
 };
 
 use crate::observe::{collect_arm_contacts, RecordingSampler, StepView, SummaryObserver};
+use crate::path_metrics::PathObserver;
 use crate::scenario::{Engine, Scenario, ShapeSpec};
 use crate::trace::Trace;
 use crate::RunnerError;
@@ -375,6 +376,7 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
     let m = stack.analysis().report.raw.sigma.len();
     let steps = s.steps();
     let mut obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
+    let mut path = PathObserver::new(stack.goal());
     let (hdr, fixed_frames) = header(s, p, label, spec, m);
     let mut sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
     let mut log_line = String::with_capacity(128);
@@ -411,6 +413,7 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
         let reference = stack.goal().sample(t);
         let (pe, oe) = stack.pose_error(&reference);
         let report = &stack.analysis().report;
+        path.observe(t, &stack.kinematics().world_from_tip);
         if let Some(tr) = obs.after_tick(model, t, dt, sol, &q, &qd, (&pe, &oe), report) {
             use std::fmt::Write as _;
             log_line.clear();
@@ -474,6 +477,7 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
     summary.wall_time_s = started.elapsed().as_secs_f64();
     summary.exit_errors = exit_errors(&trace, 0.02);
     summary.initial_q = p.q0.iter().copied().collect();
+    path.finish().write_into(&mut summary);
     let touching: Vec<f64> = contact_force.iter().copied().filter(|f| *f > 0.0).collect();
     if !contact_force.is_empty() {
         summary.contact_fraction = touching.len() as f64 / contact_force.len() as f64;

@@ -96,6 +96,18 @@ pub struct RunSummary {
     pub mean_contact_force: f64,
     /// Max summed normal force on the arm (N).
     pub max_contact_force: f64,
+    /// Max distance of the tip from the goal's geometric path, timing ignored (m); see
+    /// [`crate::path_metrics`].
+    pub max_path_deviation: f64,
+    /// RMS distance of the tip from the goal's geometric path (m).
+    pub rms_path_deviation: f64,
+    /// Max angle of the tip's orientation from the path's (rad).
+    pub max_path_orientation_deviation: f64,
+    /// Fraction of the path's arc length passed, 0..1.
+    pub path_completion: f64,
+    /// First time (s) the tip was within 1 mm of the path's end having passed the rest of it,
+    /// or null.
+    pub completion_time: Option<f64>,
 }
 
 /// Accumulates the summary while the run goes (no allocation per step except mode changes).
@@ -137,6 +149,11 @@ impl SummaryAccumulator {
                 contact_fraction: 0.0,
                 mean_contact_force: 0.0,
                 max_contact_force: 0.0,
+                max_path_deviation: 0.0,
+                rms_path_deviation: 0.0,
+                max_path_orientation_deviation: 0.0,
+                path_completion: 0.0,
+                completion_time: None,
             },
         }
     }

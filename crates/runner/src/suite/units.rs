@@ -331,6 +331,21 @@ pub struct UnitResult {
     pub steps: u64,
     /// Build or engine error, if the run failed.
     pub error: Option<String>,
+    /// Max distance of the tip from the goal's path, timing ignored (m).
+    #[serde(default)]
+    pub max_path_deviation: f64,
+    /// RMS distance of the tip from the goal's path (m).
+    #[serde(default)]
+    pub rms_path_deviation: f64,
+    /// Max angle of the tip's orientation from the path's (rad).
+    #[serde(default)]
+    pub max_path_orientation_deviation: f64,
+    /// Fraction of the path passed, 0..1.
+    #[serde(default)]
+    pub path_completion: f64,
+    /// When the path was completed (s), if it was.
+    #[serde(default)]
+    pub completion_time: Option<f64>,
 }
 
 fn finite_or(x: f64, fallback: f64) -> f64 {
@@ -374,6 +389,11 @@ fn run_unit(
         final_status: String::new(),
         steps: 0,
         error: None,
+        max_path_deviation: 0.0,
+        rms_path_deviation: 0.0,
+        max_path_orientation_deviation: 0.0,
+        path_completion: 0.0,
+        completion_time: None,
     };
     Some(match result {
         Ok(out) => {
@@ -389,6 +409,11 @@ fn run_unit(
                 limit_violations: m.limit_violations,
                 final_status: m.final_status,
                 steps: m.steps,
+                max_path_deviation: finite_or(m.max_path_deviation, 1.0),
+                rms_path_deviation: finite_or(m.rms_path_deviation, 1.0),
+                max_path_orientation_deviation: finite_or(m.max_path_orientation_deviation, 1.0),
+                path_completion: finite_or(m.path_completion, 0.0),
+                completion_time: m.completion_time,
                 ..base
             }
         }
