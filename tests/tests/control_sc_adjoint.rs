@@ -39,6 +39,8 @@ fn planar_2r_params() -> ScAdjointParams {
         task: TaskSelection::PlanarPosition,
         gain: 0.0,
         vicinity: 0.05,
+        // the exact law: these pin the direction to round-off near the singular set too
+        fade_residue: false,
         ..Default::default()
     }
 }

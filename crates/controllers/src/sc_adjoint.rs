@@ -76,6 +76,12 @@ pub struct ScAdjointParams {
     pub singular_floor: f64,
     /// Closed-loop gain K on the pose error (1/s). Default 20 [STAND-IN].
     pub gain: f64,
+    /// In the cancelled (through) form, fade the command's part along the vanishing singular
+    /// directions by `(σ̃/σ̃_v)²`, `σ̃_v = vicinity·hysteresis`. In closed loop that part is the
+    /// error feedback's residue, which the exact inverse amplifies by 1/σ̃ until the tip stalls
+    /// short of the singular set; faded, the arm passes through. Off: the exact law (the tip
+    /// direction equals the command's to round-off, also near the singular set). Default true.
+    pub fade_residue: bool,
     /// Task rows (the task Jacobian must be square). Default `full`.
     pub task: TaskSelection,
 }
@@ -95,6 +101,7 @@ impl Default for ScAdjointParams {
             self_motion_ratio: 0.1,
             singular_floor: 1e-10,
             gain: 20.0,
+            fade_residue: true,
             task: TaskSelection::Full,
         }
     }

@@ -197,6 +197,33 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
             }
         }
     }
+    for (label, max_dev, max_ori, by) in &e.path_kept {
+        if let Some(r) = get(label) {
+            let sm = &r.summary;
+            if !(sm.max_path_deviation <= *max_dev) {
+                fails.push(format!(
+                    "{label}: left the path by {:.6} m, more than {max_dev} m",
+                    sm.max_path_deviation
+                ));
+            }
+            if !(sm.max_path_orientation_deviation <= *max_ori) {
+                fails.push(format!(
+                    "{label}: turned off the path's orientation by {:.6} rad, more than {max_ori} rad",
+                    sm.max_path_orientation_deviation
+                ));
+            }
+            match sm.completion_time {
+                Some(t) if t <= *by => {}
+                Some(t) => fails.push(format!(
+                    "{label}: completed the path at {t:.3} s, later than {by} s"
+                )),
+                None => fails.push(format!(
+                    "{label}: never completed the path (passed {:.1} % of it)",
+                    sm.path_completion * 100.0
+                )),
+            }
+        }
+    }
     for claim in &e.must_handle {
         let Some(r) = get(claim.label()) else {
             continue;

@@ -93,6 +93,22 @@ enum Orientation {
     },
 }
 
+/// Angle (rad) of `aᵀ b`, as `atan2(‖vee(M − Mᵀ)‖/2, (tr M − 1)/2)`: well defined at the
+/// identity, where an arccosine of the trace rounds past 1 to NaN.
+fn angle_between(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
+    let m = a.transpose() * b;
+    let m = m.matrix();
+    let sin = 0.5
+        * Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        )
+        .norm();
+    let cos = 0.5 * (m.trace() - 1.0);
+    sin.atan2(cos)
+}
+
 impl Orientation {
     fn at(&self, s: f64) -> Rotation3<f64> {
         match self {
@@ -105,9 +121,9 @@ impl Orientation {
     /// refined by golden section around the best sample.
     fn nearest(&self, r: &Rotation3<f64>) -> (f64, f64) {
         const SAMPLES: usize = 16;
-        let angle = |s: f64| self.at(s).angle_to(r);
+        let angle = |s: f64| angle_between(&self.at(s), r);
         if let Orientation::Fixed(f) = self {
-            return (f.angle_to(r), 0.0);
+            return (angle_between(f, r), 0.0);
         }
         let (mut best_s, mut best) = (0.0, angle(0.0));
         for i in 1..=SAMPLES {
@@ -345,7 +361,7 @@ impl PathObserver {
             };
             let near_end = (x - self.end).norm() <= END_TOLERANCE
                 && (!self.orientation.rotates()
-                    || self.end_rotation.angle_to(&r) <= END_ANGLE_TOLERANCE);
+                    || angle_between(&self.end_rotation, &r) <= END_ANGLE_TOLERANCE);
             let rest_passed = total - self.progress
                 <= if self.on_rotation() {
                     END_ANGLE_TOLERANCE / self.orientation_span()
@@ -519,6 +535,32 @@ mod tests {
         assert_eq!(m.completion_time, None);
         obs.observe(0.2, &pose(Vector3::zeros(), to));
         assert_eq!(obs.finish().completion_time, Some(0.2));
+    }
+
+    #[test]
+    fn every_orientation_of_a_slerp_is_on_it() {
+        let from = Rotation3::from_euler_angles(0.3, -0.2, 1.1);
+        let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        let to = from * Rotation3::new(axis * 0.4);
+        let path = Orientation::Slerp {
+            from,
+            body_rotvec: (from.transpose() * to).scaled_axis(),
+        };
+        for k in 0..=100 {
+            let s = k as f64 / 100.0;
+            // the exact path orientations, and each nudged by 1e-12 rad (round-off at the ends)
+            let (angle, at) = path.nearest(&path.at(s));
+            assert!(
+                angle < 1e-7 && (at - s).abs() < 1e-6,
+                "s {s}: {angle} at {at}"
+            );
+            let nudged = path.at(s) * Rotation3::new(Vector3::new(1e-12, -1e-12, 0.0));
+            let (angle, at) = path.nearest(&nudged);
+            assert!(
+                angle < 1e-7 && (at - s).abs() < 1e-6,
+                "s {s}: {angle} at {at}"
+            );
+        }
     }
 
     #[test]

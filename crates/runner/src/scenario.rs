@@ -264,6 +264,11 @@ pub struct Expectations {
     /// Labels the contact band applies to (default: every controller).
     #[serde(default)]
     pub contact_labels: Vec<String>,
+    /// `[label, max_path_deviation_m, max_path_orientation_deviation_rad, completed_by_s]`: the
+    /// tip stays within these distances of the goal's geometric path and completes the path
+    /// (`completion_time` ≤ `completed_by_s`), see `singular_runner::path_metrics`.
+    #[serde(default)]
+    pub path_kept: Vec<(String, f64, f64, f64)>,
 }
 
 impl Default for Expectations {
@@ -286,6 +291,7 @@ impl Default for Expectations {
             contact_force_band: None,
             contact_in_band_fraction: default_in_band(),
             contact_labels: Vec::new(),
+            path_kept: Vec::new(),
         }
     }
 }
@@ -496,6 +502,7 @@ impl Scenario {
             .chain(self.expect.contact_labels.iter())
             .chain(self.expect.crosses.iter().map(|c| &c.0))
             .chain(self.expect.must_see.iter().map(|c| &c[0]))
+            .chain(self.expect.path_kept.iter().map(|c| &c.0))
         {
             if !self.controllers.contains_key(label) {
                 return Err(self.err(
@@ -527,6 +534,14 @@ impl Scenario {
                 return Err(self.err(
                     &format!("expect.status_time[{i}]"),
                     format!("need 0 ≤ min_s ≤ max_s (got {}, {})", c.2, c.3),
+                ));
+            }
+        }
+        for (i, c) in e.path_kept.iter().enumerate() {
+            if ![c.1, c.2, c.3].iter().all(|x| x.is_finite() && *x >= 0.0) {
+                return Err(self.err(
+                    &format!("expect.path_kept[{i}]"),
+                    format!("need finite bounds ≥ 0 (got {}, {}, {})", c.1, c.2, c.3),
                 ));
             }
         }

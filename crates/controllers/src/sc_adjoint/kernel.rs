@@ -219,14 +219,23 @@ pub fn solve(
         }
         ScBranch::Cancelled => {
             // ŵ = (det D / v_r) ψ J̃⁻¹ ẋ̃ (= adj(Ĵ) û / φ), modes below the floor dropped; its
-            // sign is carried by a_cancel (q̇ = a_c b ŵ = a_cancel b |ŵ|-direction)
+            // sign is carried by a_cancel (q̇ = a_c b ŵ = a_cancel b |ŵ|-direction). With
+            // `fade_residue`, what the in-range command has along a vanishing direction (in
+            // closed loop: the error feedback's residue) is faded by (σ̃/σ̃_v)²: the exact inverse
+            // amplifies it by 1/σ̃ into a self-motion that keeps the arm from ever reaching the
+            // singular set, the tip stalling short of it while the path goes on
             let scale = det_d * psi.abs() / vr;
             for i in 0..n {
                 let si = svd.sigma[i];
                 if si <= params.singular_floor {
                     continue;
                 }
-                let g = scale * c[i] / si;
+                let fade = if params.fade_residue && in_v[i] {
+                    (si / vanish_level).min(1.0).powi(2)
+                } else {
+                    1.0
+                };
+                let g = fade * scale * c[i] / si;
                 for r in 0..n {
                     qd[r] += svd.v[(r, i)] * g;
                 }
