@@ -43,8 +43,10 @@ pub enum NullInput {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VirtualControlParams {
-    /// ε: modes with scaled σ̃_i < ε count as singular (rank n − r). Default 0.035
-    /// [STAND-IN, = ε_i of theory §6.1].
+    /// ε: modes with scaled σ̃_i < ε count as singular (rank n − r). Default 0.01 [STAND-IN:
+    /// with the type-II threshold 0.035 the band where a mode is given to the null motion
+    /// instead of the task is wide enough that the planar 3R tracked worse than DLS next to
+    /// θ2 = π in 4 of 12 directions; with 0.01 it tracks better than DLS in all 12].
     pub epsilon: f64,
     /// A singular mode becomes regular again above `epsilon·hysteresis`. Default 1.2 [STAND-IN].
     pub hysteresis: f64,
@@ -68,7 +70,7 @@ pub struct VirtualControlParams {
 impl Default for VirtualControlParams {
     fn default() -> Self {
         VirtualControlParams {
-            epsilon: 0.035,
+            epsilon: 0.01,
             hysteresis: 1.2,
             null_input: NullInput::Align,
             null_gain: 2.0,
