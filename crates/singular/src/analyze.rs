@@ -67,30 +67,28 @@ fn rows(m: impl Iterator<Item = Vec<f64>>) -> Value {
     Value::Array(m.map(|r| json!(r)).collect())
 }
 
-/// Runs the subcommand.
-pub fn run(args: &AnalyzeArgs) -> Result<ExitCode> {
-    let model = args.flags.load(&args.robot, args.tip.clone())?;
+/// The `analyze --json` object of state `(q, qd)` of `model` for `task` (`full` or `planar`).
+pub fn report(
+    model: &RobotModel,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    task: &str,
+) -> Result<Value> {
     let n = model.dof();
-    let q = parse_vector("q", &args.q, n)?;
-    let qd = match &args.qd {
-        Some(t) => parse_vector("qd", t, n)?,
-        None => DVector::zeros(n),
-    };
-    let mut kin = KinematicsData::new(&model);
-    let mut dy = DynamicsData::new(&model);
-    update_kinematics(&model, &mut kin, &q, &qd);
-    mass_matrix(&model, &kin, &mut dy);
-    coriolis_and_gravity(&model, &kin, &mut dy, &qd);
-
-    let task = match args.task.as_str() {
+    let task = match task {
         "full" => TaskSpace::full(),
         "planar" => TaskSpace::planar(),
         other => bail!("--task: unknown task \"{other}\" (full or planar)"),
     };
-    let params = AnalysisParams::for_model(&model);
-    let mut sdata = SingularityData::new(&model, task);
-    analyze(&model, &kin, &params, &mut sdata);
-    let sing = singularity_json(&sdata, &model, &q, task, &params);
+    let mut kin = KinematicsData::new(model);
+    let mut dy = DynamicsData::new(model);
+    update_kinematics(model, &mut kin, q, qd);
+    mass_matrix(model, &kin, &mut dy);
+    coriolis_and_gravity(model, &kin, &mut dy, qd);
+    let params = AnalysisParams::for_model(model);
+    let mut sdata = SingularityData::new(model, task);
+    analyze(model, &kin, &params, &mut sdata);
+    let sing = singularity_json(&sdata, model, q, task, &params);
 
     let tip = kin.world_from_tip;
     let r = tip.rotation.to_rotation_matrix();
@@ -111,6 +109,21 @@ pub fn run(args: &AnalyzeArgs) -> Result<ExitCode> {
     if let (Value::Object(a), Value::Object(b)) = (&mut report, sing) {
         a.extend(b);
     }
+    Ok(report)
+}
+
+/// Runs the subcommand.
+pub fn run(args: &AnalyzeArgs) -> Result<ExitCode> {
+    let model = args.flags.load(&args.robot, args.tip.clone())?;
+    let n = model.dof();
+    let q = parse_vector("q", &args.q, n)?;
+    let qd = match &args.qd {
+        Some(t) => parse_vector("qd", t, n)?,
+        None => DVector::zeros(n),
+    };
+    let report = report(&model, &q, &qd, &args.task)?;
+    let num = |k: &str, i: usize| report[k][i].as_f64().unwrap_or(f64::NAN);
+    let mat = |k: &str, i: usize, j: usize| report[k][i][j].as_f64().unwrap_or(f64::NAN);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);
@@ -128,42 +141,52 @@ pub fn run(args: &AnalyzeArgs) -> Result<ExitCode> {
     for (i, name) in model.joint_names().enumerate() {
         println!(
             "{:<14} {:>12.6} {:>12.6} {:>12.6} {:>12.6}",
-            name, q[i], qd[i], dy.gravity[i], dy.coriolis[i]
+            name,
+            q[i],
+            qd[i],
+            num("gravity_torque", i),
+            num("coriolis_torque", i)
         );
     }
-    let p = tip.translation.vector;
     println!(
         "tip position (world) [m]: {:>10.6} {:>10.6} {:>10.6}",
-        p.x, p.y, p.z
+        num("tip_position", 0),
+        num("tip_position", 1),
+        num("tip_position", 2)
     );
     println!("tip rotation (world_from_tip):");
     for i in 0..3 {
         println!(
             "  {:>10.6} {:>10.6} {:>10.6}",
-            r[(i, 0)],
-            r[(i, 1)],
-            r[(i, 2)]
+            mat("tip_rotation", i, 0),
+            mat("tip_rotation", i, 1),
+            mat("tip_rotation", i, 2)
         );
     }
     println!("jacobian (world, rows v_x v_y v_z w_x w_y w_z):");
     for i in 0..6 {
         let row: Vec<String> = (0..n)
-            .map(|j| format!("{:>10.5}", kin.jacobian[(i, j)]))
+            .map(|j| format!("{:>10.5}", mat("jacobian", i, j)))
             .collect();
         println!("  {}", row.join(" "));
     }
     println!("mass matrix [kg m²]:");
     for i in 0..n {
         let row: Vec<String> = (0..n)
-            .map(|j| format!("{:>10.5}", dy.mass_matrix[(i, j)]))
+            .map(|j| format!("{:>10.5}", mat("mass_matrix", i, j)))
             .collect();
         println!("  {}", row.join(" "));
     }
     print_singularity(&report);
-    let b = kin.bias_acceleration;
+    let b = |i| num("bias_acceleration", i);
     println!(
         "bias acceleration J̇q̇ (world): {:.6} {:.6} {:.6} | {:.6} {:.6} {:.6}",
-        b[0], b[1], b[2], b[3], b[4], b[5]
+        b(0),
+        b(1),
+        b(2),
+        b(3),
+        b(4),
+        b(5)
     );
     Ok(ExitCode::SUCCESS)
 }

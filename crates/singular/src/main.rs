@@ -1,18 +1,13 @@
-//! `singular`: the command line. The only crate that uses `anyhow`.
-
-mod analyze;
-mod bench_cmd;
-mod map_cmd;
-mod robot_args;
-mod scenario_cmds;
-mod suite_cmd;
-mod validate;
-mod view_cmd;
+//! `singular`: the command line. The only crate that uses `anyhow` (with its library,
+//! `singular_cli`, which the Python package shares).
 
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
+use singular_cli::{
+    analyze, bench_cmd, map_cmd, one_line, scenario_cmds, suite_cmd, validate, view_cmd,
+};
 
 /// Work in and through kinematic singularities: analysis, control, simulation, recording.
 #[derive(Parser, Debug)]
@@ -78,22 +73,4 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
-}
-
-/// The chain of contexts and causes joined on one line, each said once: a cause whose text its
-/// wrapper already quotes (`writing /tf to X: I/O error: No space left…` over `I/O error: No
-/// space left…`) is skipped.
-fn one_line(e: &anyhow::Error) -> String {
-    let mut msg = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string().replace('\n', " ");
-        if msg.contains(&text) {
-            continue;
-        }
-        if !msg.is_empty() {
-            msg.push_str(": ");
-        }
-        msg.push_str(&text);
-    }
-    msg
 }

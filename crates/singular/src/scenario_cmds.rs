@@ -111,7 +111,9 @@ fn table(scenario: &Scenario, runs: &[(String, &RunOutput)]) -> String {
     s
 }
 
-fn json_report(
+/// The `run --json` and `compare --json` object of `runs` of `scenario` with the failed
+/// expectations `failures`.
+pub fn json_report(
     scenario: &Scenario,
     runs: &[(String, &RunOutput)],
     failures: &[String],
