@@ -115,9 +115,13 @@ impl SummaryObserver {
             for (qj, x) in tr.q.iter_mut().zip(q.iter()) {
                 qj.push(*x);
             }
+            for (qj, x) in tr.qd.iter_mut().zip(qd.iter()) {
+                qj.push(*x);
+            }
             for (e, c) in tr.effort.iter_mut().zip(sol.command.iter()) {
                 e.push(*c);
             }
+            tr.status.push(status.code());
             tr.in_singular_region.push(in_region);
             tr.handling.push(crate::run::is_handling(status));
         }

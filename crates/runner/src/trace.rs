@@ -26,8 +26,12 @@ pub struct Trace {
     pub sigma_min_scaled: Vec<f64>,
     /// Joint positions, per joint.
     pub q: Vec<Vec<f64>>,
+    /// Joint velocities, per joint.
+    pub qd: Vec<Vec<f64>>,
     /// Applied joint torque (or commanded joint velocity for velocity controllers), per joint.
     pub effort: Vec<Vec<f64>>,
+    /// The controller's status code (`singular_control::Status::code`).
+    pub status: Vec<u8>,
     /// Whether the configuration was in a near-singular or singular region.
     pub in_singular_region: Vec<bool>,
     /// Whether the controller was in a singularity-handling mode.
@@ -43,7 +47,9 @@ impl Trace {
             orientation_error: Vec::with_capacity(steps),
             sigma_min_scaled: Vec::with_capacity(steps),
             q: (0..dof).map(|_| Vec::with_capacity(steps)).collect(),
+            qd: (0..dof).map(|_| Vec::with_capacity(steps)).collect(),
             effort: (0..dof).map(|_| Vec::with_capacity(steps)).collect(),
+            status: Vec::with_capacity(steps),
             in_singular_region: Vec::with_capacity(steps),
             handling: Vec::with_capacity(steps),
         }

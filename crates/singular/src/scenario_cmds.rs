@@ -1,7 +1,7 @@
 //! `singular run` and `singular compare`.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 
@@ -167,25 +167,111 @@ fn finish(scenario: &Scenario, runs: &[(String, &RunOutput)], json: bool) -> Res
     })
 }
 
-/// `singular run`.
-pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
-    let mut scenario = Scenario::from_file(&args.scenario)?;
-    args.flags.apply(&mut scenario)?;
-    let label = match &args.controller {
-        Some(l) => l.clone(),
+/// The controller label of a run: `controller`, else the scenario's first; an unknown label
+/// is an error naming `flag` (`--controller`) and the scenario's labels.
+pub fn run_label(scenario: &Scenario, controller: Option<&str>, flag: &str) -> Result<String> {
+    let label = match controller {
+        Some(l) => l.to_string(),
         None => scenario
             .labels()
             .into_iter()
             .next()
             .context("scenario has no controllers")?,
     };
-    if !scenario.controllers.contains_key(&label) {
-        bail!(
-            "--controller: unknown controller \"{label}\" in {} (labels: {})",
-            args.scenario.display(),
-            scenario.labels().join(", ")
-        );
+    check_labels(scenario, std::slice::from_ref(&label), flag)?;
+    Ok(label)
+}
+
+/// Fails on the first of `labels` that is not a controller of `scenario`, naming `flag`.
+pub fn check_labels(scenario: &Scenario, labels: &[String], flag: &str) -> Result<()> {
+    for l in labels {
+        if !scenario.controllers.contains_key(l) {
+            bail!(
+                "{flag}: unknown controller \"{l}\" in {} (labels: {})",
+                scenario.source.display(),
+                scenario.labels().join(", ")
+            );
+        }
     }
+    Ok(())
+}
+
+/// Runs controller `label` of `scenario`, recording to `out` (checked against the free space
+/// first unless `ignore_free_space`), keeping the trace.
+pub fn run_scenario(
+    scenario: &Scenario,
+    label: &str,
+    out: Option<PathBuf>,
+    ignore_free_space: bool,
+    interrupt: Option<&AtomicBool>,
+    progress: Option<&(dyn Fn(f64) + Sync)>,
+) -> Result<RunOutput> {
+    if let (Some(out), false) = (&out, ignore_free_space) {
+        let p = singular_runner::prepare(scenario)?;
+        singular_runner::check_recording_fits(scenario, &p.model, out, 1)?;
+    }
+    let opts = RunOptions {
+        out,
+        interrupt,
+        progress,
+        keep_trace: true,
+        prepared: None,
+    };
+    Ok(run_one(scenario, label, &opts)?)
+}
+
+/// Runs `labels` of `scenario` in parallel (one MCAP each into `record`, checked against the
+/// free space first), keeping the traces; the first failed run is the error.
+pub fn compare_scenario(
+    scenario: &Scenario,
+    labels: &[String],
+    record: Option<&Path>,
+    interrupt: Option<&AtomicBool>,
+    progress: Option<&(dyn Fn(&str, f64) + Sync)>,
+) -> Result<Vec<(String, RunOutput)>> {
+    scenario.check_compare(labels.len())?;
+    if let Some(dir) = record {
+        let p = singular_runner::prepare(scenario)?;
+        singular_runner::check_recording_fits(
+            scenario,
+            &p.model,
+            &dir.join("x.mcap"),
+            labels.len(),
+        )?;
+    }
+    let out = compare(scenario, labels, record, interrupt, progress);
+    let mut ok: Vec<(String, RunOutput)> = Vec::new();
+    for (label, r) in out.runs {
+        ok.push((
+            label.clone(),
+            r.with_context(|| format!("controller {label}"))?,
+        ));
+    }
+    Ok(ok)
+}
+
+/// Writes the figures and report.md of `runs` into `dir`; returns the files written.
+pub fn write_plots(
+    dir: &Path,
+    scenario: &Scenario,
+    runs: &[(String, RunOutput)],
+) -> Result<Vec<PathBuf>> {
+    // summaries carry the label as `controller`
+    let runs: Vec<ReportRun<'_>> = runs
+        .iter()
+        .map(|(_, r)| ReportRun {
+            summary: &r.summary,
+            trace: &r.trace,
+        })
+        .collect();
+    Ok(write_report(dir, &scenario.name, &runs)?)
+}
+
+/// `singular run`.
+pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
+    let mut scenario = Scenario::from_file(&args.scenario)?;
+    args.flags.apply(&mut scenario)?;
+    let label = run_label(&scenario, args.controller.as_deref(), "--controller")?;
     let out = if args.no_record {
         None
     } else {
@@ -195,10 +281,6 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
             (None, None) => PathBuf::from("out").join(format!("{}_{label}.mcap", scenario.name)),
         })
     };
-    if let (Some(out), false) = (&out, args.ignore_free_space) {
-        let p = singular_runner::prepare(&scenario)?;
-        singular_runner::check_recording_fits(&scenario, &p.model, out, 1)?;
-    }
     let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
         ProgressBar::new(1000)
             .with_style(bar_style())
@@ -209,14 +291,14 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
             b.set_position((f * 1000.0) as u64);
         }
     };
-    let opts = RunOptions {
+    let result = run_scenario(
+        &scenario,
+        &label,
         out,
-        interrupt: Some(interrupt),
-        progress: Some(&progress),
-        keep_trace: true,
-        prepared: None,
-    };
-    let result = run_one(&scenario, &label, &opts);
+        args.ignore_free_space,
+        Some(interrupt),
+        Some(&progress),
+    );
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -232,25 +314,7 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
         .controllers
         .clone()
         .unwrap_or_else(|| scenario.labels());
-    for l in &labels {
-        if !scenario.controllers.contains_key(l) {
-            bail!(
-                "--controllers: unknown controller \"{l}\" in {} (labels: {})",
-                args.scenario.display(),
-                scenario.labels().join(", ")
-            );
-        }
-    }
-    scenario.check_compare(labels.len())?;
-    if let Some(dir) = &args.record {
-        let p = singular_runner::prepare(&scenario)?;
-        singular_runner::check_recording_fits(
-            &scenario,
-            &p.model,
-            &dir.join("x.mcap"),
-            labels.len(),
-        )?;
-    }
+    check_labels(&scenario, &labels, "--controllers")?;
     let multi = MultiProgress::new();
     let show = std::io::stderr().is_terminal() && !args.json;
     let bars: Vec<(String, ProgressBar)> = labels
@@ -271,7 +335,7 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
             b.set_position((f * 1000.0) as u64);
         }
     };
-    let out = compare(
+    let result = compare_scenario(
         &scenario,
         &labels,
         args.record.as_deref(),
@@ -281,24 +345,10 @@ pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCod
     for (_, b) in &bars {
         b.finish_and_clear();
     }
-    let mut ok: Vec<(String, RunOutput)> = Vec::new();
-    for (label, r) in out.runs {
-        ok.push((
-            label.clone(),
-            r.with_context(|| format!("controller {label}"))?,
-        ));
-    }
+    let ok = result?;
     let refs: Vec<(String, &RunOutput)> = ok.iter().map(|(l, r)| (l.clone(), r)).collect();
     if let Some(dir) = &args.plots {
-        // summaries carry the label as `controller`
-        let runs: Vec<ReportRun<'_>> = ok
-            .iter()
-            .map(|(_, r)| ReportRun {
-                summary: &r.summary,
-                trace: &r.trace,
-            })
-            .collect();
-        let files = write_report(dir, &scenario.name, &runs)?;
+        let files = write_plots(dir, &scenario, &ok)?;
         if !args.json {
             println!("wrote {} report files to {}", files.len(), dir.display());
         }

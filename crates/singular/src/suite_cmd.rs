@@ -11,7 +11,8 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use singular_runner::suite::{
     controller_set, generate, parse_sweep, read_manifest, read_results, run_units, suite_report,
-    write_manifest, write_suite_report, Family, Manifest, Shard, SuiteConfig, SuiteReport,
+    write_manifest, write_suite_report, Case, ControllerEntry, Family, Manifest, Shard,
+    SuiteConfig, SuiteReport,
 };
 
 /// Arguments of `singular suite`.
@@ -143,7 +144,8 @@ fn headline(r: &SuiteReport) -> String {
     s
 }
 
-fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCode> {
+/// The report of the results in `dirs` of manifest `m`; missing units are an error naming `out`.
+fn build_report(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<SuiteReport> {
     let results = read_results(dirs)?;
     let r = suite_report(m, &results);
     if r.missing_units > 0 {
@@ -154,6 +156,11 @@ fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCo
             r.units
         );
     }
+    Ok(r)
+}
+
+fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCode> {
+    let r = build_report(out, m, dirs)?;
     let files = write_suite_report(&out.join("report"), &r)?;
     print!("{}", headline(&r));
     eprintln!(
@@ -164,28 +171,57 @@ fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCo
     Ok(ExitCode::SUCCESS)
 }
 
+/// The cases, controller set and manifest of the arguments, the manifest and case files
+/// written to `a.out`.
+fn prepare(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<ControllerEntry>, Vec<Case>, Manifest)> {
+    let (cfg, sweeps) = config(a)?;
+    let set = controller_set(&sweeps)?;
+    let cases = generate(&cfg)?;
+    let manifest = Manifest::new(cfg.seed, &cfg.families, &cases, &set);
+    write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
+    Ok((cfg, set, cases, manifest))
+}
+
+/// Runs every unit of the suite of `a` (resuming: results already in `a.out` are kept),
+/// writes its report into `a.out/report` and returns it as `report/summary.json`'s object.
+pub fn run_suite(a: &SuiteRunArgs, interrupt: Option<&AtomicBool>) -> Result<serde_json::Value> {
+    let (cfg, set, cases, manifest) = prepare(a)?;
+    run_units(
+        &cases,
+        &set,
+        &manifest.units,
+        &cfg.robots_dir,
+        &a.out,
+        Shard::ALL,
+        a.only.as_deref(),
+        interrupt,
+        None,
+    )?;
+    if interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+        bail!("interrupted; finished units are kept, re-run the same call to resume");
+    }
+    let r = build_report(&a.out, &manifest, std::slice::from_ref(&a.out))?;
+    write_suite_report(&a.out.join("report"), &r)?;
+    Ok(serde_json::to_value(&r)?)
+}
+
 /// `singular suite`.
 pub fn run(args: &SuiteArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
     if let Some(SuiteCommand::Merge(m)) = &args.command {
         return merge(m);
     }
     let a = &args.run;
-    let (cfg, sweeps) = config(a)?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::ALL,
     };
-    let set = controller_set(&sweeps)?;
-    let cases = generate(&cfg)?;
-    let manifest = Manifest::new(cfg.seed, &cfg.families, &cases, &set);
+    let (cfg, set, cases, manifest) = prepare(a)?;
     if a.list_units {
-        write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
         for u in manifest.units.iter().filter(|u| shard.contains(u)) {
             println!("{}", serde_json::to_string(u)?);
         }
         return Ok(ExitCode::SUCCESS);
     }
-    write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
     let show = std::io::stderr().is_terminal();
     let bar = if show {
         ProgressBar::new(0)
