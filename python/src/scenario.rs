@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use nalgebra::DVector;
+use numpy::PyArray1;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -203,19 +204,12 @@ fn trace_dict<'py>(
         out(py, &[steps, 3], flat3(&tr.orientation_error))?,
     )?;
     d.set_item("sigma_min", out(py, &[steps], tr.sigma_min_scaled.clone())?)?;
-    let np = py.import("numpy")?;
-    d.set_item(
-        "status",
-        np.call_method1("asarray", (tr.status.clone(), "uint8"))?,
-    )?;
+    d.set_item("status", PyArray1::from_slice(py, &tr.status))?;
     d.set_item(
         "in_singular_region",
-        np.call_method1("asarray", (tr.in_singular_region.clone(), "bool"))?,
+        PyArray1::from_slice(py, &tr.in_singular_region),
     )?;
-    d.set_item(
-        "handling",
-        np.call_method1("asarray", (tr.handling.clone(), "bool"))?,
-    )?;
+    d.set_item("handling", PyArray1::from_slice(py, &tr.handling))?;
     Ok(d)
 }
 
