@@ -95,7 +95,7 @@ impl ControlStack {
 
     /// The scaled σ_min of the last tick's analysis.
     #[getter]
-    fn sigma_min(&self) -> f64 {
+    fn sigma_min_scaled(&self) -> f64 {
         self.inner.analysis().report.sigma_min_scaled
     }
 }
