@@ -107,3 +107,17 @@ def test_compare_equals_cli_json(cli, tmp_path):
     assert summary == expected
     assert sorted(res.traces) == sorted(sc.controllers)
     assert (tmp_path / "plots" / "report.md").is_file()
+
+
+def test_suite_report_equals_cli(cli, tmp_path):
+    args = ["--seed", "3", "--cases", "2", "--robots", str(ROOT / "robots")]
+    out = subprocess.run(
+        [str(cli), "suite", *args, "--out", str(tmp_path / "cli")], capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    expected = json.loads((tmp_path / "cli/report/summary.json").read_text())
+    report = singular.suite(3, 2, out=tmp_path / "py", robots=ROOT / "robots")
+    assert report == expected
+    assert json.loads((tmp_path / "py/report/summary.json").read_text()) == expected
+    with pytest.raises(singular.ScenarioError, match='--families: unknown family "nope"'):
+        singular.suite(3, 2, out=tmp_path / "bad", families=["nope"])
