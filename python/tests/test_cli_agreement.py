@@ -1,7 +1,7 @@
 """Pins that the Python package reports what the command line reports: `singular.analyze`
 equals `singular analyze --json` field for field, a `singular.run` summary equals `singular run
---json` for the same scenario (all but the wall time), `compare` equals `compare --json`, and a
-run's trace agrees with its summary (steps, start state, σ_min, errors, final status)."""
+--json` for the same scenario (all but the wall time), `compare` equals `compare --json`, `suite`
+returns and writes `singular suite`'s report, and a run's trace agrees with its summary (steps, start state, σ_min, errors, final status)."""
 import json
 import subprocess
 
