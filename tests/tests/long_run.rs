@@ -20,7 +20,7 @@
 //! example-robot-data (a failure under `SINGULAR_REQUIRE_PY=1`).
 //!
 //! CI runs 60 s simulated of the NTU arm and 5 s of each published arm. The full 10 minutes
-//! of each at 1 kHz (figures in the README's robustness section):
+//! of each at 1 kHz (figures in bench/RESULTS.md, "Robustness"):
 //!
 //! ```sh
 //! SINGULAR_LONG_RUN=1 cargo test --release -p singular-tests --test long_run -- --nocapture --test-threads 1
