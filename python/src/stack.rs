@@ -5,7 +5,7 @@ use nalgebra::DVector;
 use numpy::PyArrayDyn;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use singular_control::{ControllerSpec, GoalSpec};
+use singular_control::{goal::GoalSpec, spec::ControllerSpec};
 use singular_sim::Environment;
 
 use crate::arrays::{out, vector};
@@ -26,7 +26,7 @@ fn parse_table<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> PyResu
 /// tick runs the kinematics, the singularity analysis and the controller step.
 #[pyclass(module = "singular", unsendable)]
 pub struct ControlStack {
-    inner: singular_control::ControlStack,
+    inner: singular_control::stack::ControlStack,
     q: DVector<f64>,
     qd: DVector<f64>,
 }
@@ -49,7 +49,7 @@ impl ControlStack {
         let q0 = vector(q0, "q0", n)?;
         let spec: ControllerSpec = parse_table(controller_toml, "controller")?;
         let goal: GoalSpec = parse_table(goal_toml, "goal")?;
-        let inner = singular_control::ControlStack::from_specs(model, &spec, &goal, &q0, dt)
+        let inner = singular_control::stack::ControlStack::from_specs(model, &spec, &goal, &q0, dt)
             .map_err(scenario_error)?;
         Ok(ControlStack {
             inner,

@@ -9,7 +9,7 @@ mod common;
 use common::plant::Plant;
 use common::stand_in::{self, Scenario};
 use nalgebra::DVector;
-use singular_control::ControllerSpec;
+use singular_control::spec::ControllerSpec;
 use singular_model::{ModelOptions, RobotModel};
 
 fn main() {

@@ -7,8 +7,10 @@ mod common;
 use common::*;
 use nalgebra::{DVector, Matrix6xX, Vector6};
 use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
-use singular_control::TaskMap;
-use singular_control::{alignment_potential, PotentialWorkspace};
+use singular_control::{
+    potential::{alignment_potential, PotentialWorkspace},
+    task::TaskMap,
+};
 use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use singular_kinematics::{jacobian_directional, jacobian_partial};
 

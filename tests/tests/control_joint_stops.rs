@@ -8,7 +8,13 @@ mod common;
 use common::plant::{Plant, RunLog};
 use common::*;
 use nalgebra::DVector;
-use singular_control::*;
+use singular_control::{
+    goal::{Goal, Hold, Line, MinJerk, OrientationProfile, Reference},
+    limits::STOP_MARGIN,
+    solution::Status,
+    spec::ControllerSpec,
+    stack::world_from_tip_at,
+};
 use singular_runner::{run_one, RunOptions, Scenario};
 use singular_tests::{target_dir, workspace_root};
 

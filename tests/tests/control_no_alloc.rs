@@ -14,7 +14,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
 use nalgebra::{DVector, Rotation3, Vector3};
-use singular_control::*;
+use singular_control::{
+    goal::{Circle, Goal, Line, MinJerk, OrientationProfile, Waypoints},
+    solution::Status,
+    spec::ControllerSpec,
+    stack::ControlStack,
+};
 use singular_kinematics::KinematicsData;
 
 struct Counting;

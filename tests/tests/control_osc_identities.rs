@@ -9,8 +9,13 @@ use common::plant::Plant;
 use common::*;
 use nalgebra::{DMatrix, DVector, Vector6};
 use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
-use singular_control::*;
-use singular_control::{osc_solve, LambdaInverse, OscWorkspace};
+use singular_control::{
+    goal::{Goal, GoalSpec, HoldSpec, Line, MinJerk, OrientationProfile},
+    solution::Status,
+    spec::ControllerSpec,
+    stack::world_from_tip_at,
+    torque::osc::{solve as osc_solve, LambdaInverse, OscWorkspace},
+};
 use singular_kinematics::{
     cholesky_factor, coriolis_and_gravity, mass_matrix, update_kinematics, DynamicsData,
     KinematicsData,

@@ -9,8 +9,15 @@ use common::plant::Plant;
 use common::*;
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use singular_analysis::{adjugate_from_svd, analyze, AnalysisParams, SingularityData};
-use singular_control::*;
-use singular_control::{ScInput, ScOutput, ScState};
+use singular_control::{
+    goal::{Circle, MinJerk, Reference, Trajectory},
+    solution::Status,
+    spec::ControllerSpec,
+    task::{TaskMap, TaskSelection},
+    velocity::sc_adjoint::{
+        solve as sc_adjoint_solve, ScAdjointParams, ScBranch, ScInput, ScOutput, ScState,
+    },
+};
 
 /// A constant-velocity reference (the SC method follows a direction, not a pose).
 struct Direction {
@@ -292,7 +299,7 @@ fn sc_on_the_ntu_arm_keeps_the_direction_at_the_shoulder_singularity() {
     })
     .build(&model)
     .unwrap();
-    let v = singular_control::FixedFrame::resolve(&model, Some("base"))
+    let v = singular_control::frames::FixedFrame::resolve(&model, Some("base"))
         .unwrap()
         .vector(&Vector3::new(0.05, 0.0, 0.0));
     let goal = Direction {

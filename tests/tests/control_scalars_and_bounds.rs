@@ -7,8 +7,14 @@ mod common;
 use nalgebra::{DMatrix, DVector};
 use singular_analysis::Svd;
 use singular_control::{
-    dls_selective_solve, dls_solve, dls_variable_solve, pinv_solve, sr_damping, sr_inverse_solve,
-    svf_filter, svf_solve, variable_damping_squared,
+    velocity::dls::solve as dls_solve,
+    velocity::dls_selective::solve as dls_selective_solve,
+    velocity::dls_variable::{
+        damping_squared as variable_damping_squared, solve as dls_variable_solve,
+    },
+    velocity::pinv::solve as pinv_solve,
+    velocity::sr_inverse::{damping as sr_damping, solve as sr_inverse_solve},
+    velocity::svf::{filter as svf_filter, solve as svf_solve},
 };
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -119,7 +125,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         dls_solve(
             &j,
             &xd,
-            &singular_control::DlsParams::new(0.05, 20.0).unwrap(),
+            &singular_control::velocity::dls::DlsParams::new(0.05, 20.0).unwrap(),
             &mut qd,
         );
         worst[0] = worst[0].max(qd.norm());
@@ -136,7 +142,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
         dls_selective_solve(
             &svd,
             &xd,
-            &singular_control::DlsSelectiveParams::default(),
+            &singular_control::velocity::dls_selective::DlsSelectiveParams::default(),
             &mut qd,
         );
         worst[3] = worst[3].max(qd.norm());
@@ -146,7 +152,7 @@ fn damped_and_filtered_qd_stay_bounded_as_sigma_min_vanishes() {
             &j,
             &xd,
             w,
-            &singular_control::SrInverseParams::default(),
+            &singular_control::velocity::sr_inverse::SrInverseParams::default(),
             &mut qd,
         );
         worst[4] = worst[4].max(qd.norm());

@@ -9,7 +9,15 @@ mod common;
 use common::*;
 use nalgebra::DVector;
 use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
-use singular_control::*;
+use singular_control::{
+    controller::StepContext,
+    error::ControllerError,
+    goal::{Goal, GoalSpec, Hold, Reference},
+    solution::{ModeTracker, Status},
+    spec::ControllerSpec,
+    stack::ControlStack,
+    torque::osc_type2::OscType2Params,
+};
 
 const EXAMPLES: &[&str] = &[
     "kind = \"pinv\"\nrank_tolerance = 1e-6\ngain = 20.0",

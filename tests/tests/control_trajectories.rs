@@ -7,7 +7,11 @@ mod common;
 
 use common::*;
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use singular_control::*;
+use singular_control::{
+    error::ControllerError,
+    goal::{Circle, Goal, GoalSpec, Line, MinJerk, OrientationProfile, Trajectory, Waypoints},
+    orientation::{orientation_error, orientation_error_cross},
+};
 
 fn check_fd(traj: &dyn Trajectory, t0: f64, t1: f64) {
     let h = 1e-6;

@@ -19,7 +19,11 @@ use common::plant::{Plant, RunLog};
 use common::stand_in::{self, Scenario};
 use common::*;
 use nalgebra::DVector;
-use singular_control::*;
+use singular_control::{
+    solution::Status,
+    spec::ControllerSpec,
+    torque::osc_type2::{OscType2Params, Type2Variant},
+};
 
 fn run(model: &singular_model::RobotModel, spec: &ControllerSpec, sc: &Scenario) -> RunLog {
     let ctrl = spec.build(model).unwrap();

@@ -10,7 +10,15 @@ use common::plant::Plant;
 use common::stand_in;
 use common::*;
 use nalgebra::{DVector, Rotation3, Vector3};
-use singular_control::*;
+use singular_control::{
+    goal::{Goal, Hold, Line, MinJerk, OrientationProfile, Reference},
+    solution::Status,
+    spec::ControllerSpec,
+    stack::world_from_tip_at,
+    task::TaskSelection,
+    velocity::dls_selective::DlsSelectiveParams,
+    velocity::virtual_control::VirtualControlParams,
+};
 
 const VELOCITY_KINDS: [&str; 8] = [
     "pinv",

@@ -2,7 +2,7 @@
 //! near-rotation goal orientation that hung the conversion validates, runs, and starts on the
 //! goal with that orientation.
 
-use singular_control::Trajectory;
+use singular_control::goal::Trajectory;
 use singular_runner::{check_buildable, run_one, RunOptions, Scenario};
 use singular_tests::workspace_root;
 
@@ -14,7 +14,7 @@ fn the_near_rotation_that_hung_validates_and_runs_on_its_orientation() {
     let p = singular_runner::prepare(&s).expect("prepared");
     // start_on_goal: the IK put the tool on the goal's start pose; that orientation is the
     // matrix (given in the base frame, which the URDF turns −90° about x from the world)
-    let tool = singular_control::world_from_tip_at(&p.model, &p.q0);
+    let tool = singular_control::stack::world_from_tip_at(&p.model, &p.q0);
     let goal = s.goal.build(&p.model, &tool).expect("goal");
     let start = *goal.sample(0.0).rotation.matrix();
     let got = tool.rotation.to_rotation_matrix().into_inner();

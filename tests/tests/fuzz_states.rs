@@ -25,7 +25,10 @@ use std::time::Instant;
 use nalgebra::{DVector, Matrix6, Rotation3, Vector3};
 use singular_analysis::{ArmStructure, SingularityData, Sinusoid};
 use singular_control::{
-    CommandKind, ControlStack, ControllerSpec, Line, MinJerk, OrientationProfile,
+    goal::{Line, MinJerk, OrientationProfile},
+    solution::CommandKind,
+    spec::ControllerSpec,
+    stack::ControlStack,
 };
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel};

@@ -41,7 +41,7 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
         p.y - 0.02,
         p.z - 0.04
     );
-    for kind in singular_control::ControllerSpec::KINDS {
+    for kind in singular_control::spec::ControllerSpec::KINDS {
         toml += &format!("[controllers.{kind}]\nkind = \"{kind}\"\n");
     }
     let s = Scenario::from_str(&toml, std::path::Path::new("general_arms.toml"))
@@ -71,7 +71,7 @@ fn every_kind_on(rel: &str, tip: &str, q0: &[f64]) {
         }
     }
     assert!(
-        ran >= singular_control::ControllerSpec::KINDS.len() - 1,
+        ran >= singular_control::spec::ControllerSpec::KINDS.len() - 1,
         "{rel}: only {ran} controller kinds ran"
     );
 }

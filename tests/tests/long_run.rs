@@ -27,13 +27,13 @@
 //! ```
 //!
 //! (`SINGULAR_LONG_RUN_S=<seconds>` picks any other length.) A tick is the library's
-//! `singular_control::ControlStack::tick`, as in `singular_runner::run_one`: read_state → tick (kinematics,
+//! `singular_control::stack::ControlStack::tick`, as in `singular_runner::run_one`: read_state → tick (kinematics,
 //! analysis, controller step) → apply → step.
 
 use std::time::Instant;
 
 use nalgebra::DVector;
-use singular_control::Trajectory;
+use singular_control::goal::Trajectory;
 use singular_kinematics::{mass_matrix, DynamicsData};
 use singular_runner::{build_stack, prepare, MeshCollisionSpec, Scenario, ShapeSpec};
 use singular_sim::{ContactBody, Environment, RapierEnv, RapierOptions};

@@ -8,7 +8,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::DVector;
 use proptest::prelude::*;
 use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
-use singular_control::{CommandKind, ControlStack, ControllerSpec, GoalSpec};
+use singular_control::{
+    goal::GoalSpec, solution::CommandKind, spec::ControllerSpec, stack::ControlStack,
+};
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel};
 use singular_tests::workspace_root;

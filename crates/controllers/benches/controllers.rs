@@ -14,8 +14,11 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector, Vector3};
 use singular_analysis::{analyze, AnalysisParams, SingularityData, TaskSpace};
 use singular_control::{
-    dls_solve, ControlStack, ControllerSpec, DlsParams, Goal, Line, MinJerk, OrientationProfile,
-    TaskMap,
+    goal::{Goal, Line, MinJerk, OrientationProfile},
+    spec::ControllerSpec,
+    stack::ControlStack,
+    task::TaskMap,
+    velocity::dls::{solve as dls_solve, DlsParams},
 };
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel};

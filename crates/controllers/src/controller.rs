@@ -4,8 +4,8 @@ use singular_analysis::{AnalysisParams, SingularityData, TaskSpace};
 use singular_kinematics::KinematicsData;
 use singular_model::RobotModel;
 
+use crate::goal::trajectory::Trajectory;
 use crate::solution::{CommandKind, Solution};
-use crate::trajectory::Trajectory;
 
 /// Everything one step reads. Prerequisites, at the same state (q, q̇):
 /// `singular_kinematics::update_kinematics` (poses, J, J̇q̇) and `singular_analysis::analyze` with a
@@ -30,7 +30,7 @@ pub struct StepContext<'a> {
 
 impl<'a> StepContext<'a> {
     /// A context put together by hand, for driving a controller on data of your choosing
-    /// (tests, replays). In a control loop, [`crate::ControlStack::tick`] builds it.
+    /// (tests, replays). In a control loop, [`crate::stack::ControlStack::tick`] builds it.
     pub fn new(
         model: &'a RobotModel,
         kin: &'a KinematicsData,
@@ -55,7 +55,7 @@ impl<'a> StepContext<'a> {
 /// A singularity-handling controller: `(model, kinematics, analysis, goal, t) => Solution`.
 ///
 /// Built once (all buffers sized from the model), then stepped; a step neither allocates nor
-/// panics, and reaching a singularity shows up as a [`crate::Status`].
+/// panics, and reaching a singularity shows up as a [`crate::solution::Status`].
 pub trait Controller {
     /// The controller kind as in the scenario TOML (`"dls"`, `"osc_type2"`, …).
     fn kind(&self) -> &'static str;

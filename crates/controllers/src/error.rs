@@ -1,6 +1,6 @@
 //! The one error type of this crate: invalid parameters and specs, found at build time.
 //!
-//! A step never returns an error: reaching a singularity is a [`crate::Status`].
+//! A step never returns an error: reaching a singularity is a [`crate::solution::Status`].
 
 /// Why a controller or goal could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

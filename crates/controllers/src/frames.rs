@@ -7,7 +7,7 @@
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use singular_model::{LinkId, RobotModel};
 
-use crate::ControllerError;
+use crate::error::ControllerError;
 
 /// `(name) => world_from_link` of a link fixed to the root, resolved by name at build time.
 pub fn world_from_fixed_link(

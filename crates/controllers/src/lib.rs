@@ -2,25 +2,30 @@
 //! the singularity-consistent adjoint method, Mamunuzzaman and Mareczek's (2023) virtual control, and operational-space
 //! control with the type-II paper's type-II handling.
 //!
-//! Layered API (house style P5); every item is exported once, flat, from the crate root (the
-//! modules are private, one file per algorithm):
-//! * a **core function per method over plain matrices** ([`dls_solve`]`(J̃, ẋ̃, params, q̇)`,
-//!   [`svf_solve`]`(svd, ẋ̃, ν, σ0, q̇)`, [`sc_adjoint_solve`], [`osc_solve`]`(J, chol M, b+g,
-//!   F*, ..)`, …);
-//! * a thin [`Controller`] over `(model, kinematics, analysis, goal, t)` ([`StepContext`]),
-//!   returning a [`Solution`]: the command (joint velocity or torque, preallocated), a
-//!   [`Status`] (reaching a singularity is a status, never an error) and [`Diagnostics`];
-//! * controllers and goals as serde data: [`ControllerSpec`] (`kind = "dls"`, …) and
-//!   [`GoalSpec`] (`kind = "line"`, …), validated at build time into [`ControllerError`].
+//! Layered API (house style P5), one file per algorithm, modules named for what they hold:
+//! * [`velocity`] and [`torque`]: a **core function per method over plain matrices**
+//!   ([`velocity::dls::solve`]`(J̃, ẋ̃, params, q̇)`, [`velocity::svf::solve`]`(svd, ẋ̃, ν, σ0,
+//!   q̇)`, [`velocity::sc_adjoint::solve`], [`torque::osc::solve`]`(J, chol M, b+g, F*, ..)`, …)
+//!   next to the method's parameters and its controller;
+//! * a thin [`Controller`](controller::Controller) over `(model, kinematics, analysis, goal,
+//!   t)` ([`StepContext`](controller::StepContext)), returning a
+//!   [`Solution`](solution::Solution): the command (joint velocity or torque, preallocated), a
+//!   [`Status`](solution::Status) (reaching a singularity is a status, never an error) and
+//!   [`Diagnostics`](solution::Diagnostics);
+//! * controllers and goals as serde data: [`ControllerSpec`](spec::ControllerSpec)
+//!   (`kind = "dls"`, …) and [`GoalSpec`](goal::GoalSpec) (`kind = "line"`, …), validated at
+//!   build time into [`ControllerError`](error::ControllerError);
+//! * [`ControlStack`](stack::ControlStack), the library-owned tick that composes kinematics →
+//!   analysis → controller; [`prelude`] holds it and the types a loop names.
 //!
 //! One step, after `singular_kinematics::update_kinematics` and `singular_analysis::analyze` at the same
 //! state: `(q, q̇, J, J̇q̇, SVD of J̃ = W J, x_d(t)) => command`. Velocity methods compute
 //! `q̇ = J̃# W (ẋ_d + K e)` (thresholds on the scaled σ̃ of the analysis); torque methods compute
-//! M, b, g and the Cholesky factor of M themselves. Joint velocity and torque limits of the
-//! model are always enforced. No step allocates or panics.
+//! M, b, g and the Cholesky factor of M themselves. Joint velocity, torque and position limits of
+//! the model are always enforced ([`limits`]). No step allocates or panics.
 //!
 //! ```
-//! use singular_control::{ControlStack, ControllerSpec, GoalSpec, Trajectory};
+//! use singular_control::prelude::*;
 //! use nalgebra::DVector;
 //! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
@@ -39,78 +44,29 @@
 #![warn(missing_docs)]
 #![deny(bare_trait_objects)]
 
-mod controller;
-mod dls;
-mod dls_selective;
-mod dls_variable;
-mod error;
+pub mod controller;
+pub mod error;
 mod fold_rate;
-mod frames;
-mod gains;
-mod goal_spec;
-mod joint_stops;
-mod limits;
+pub mod frames;
+pub mod goal;
+pub mod limits;
 mod linalg;
-mod orientation;
-mod osc;
-mod osc_dls;
-mod osc_svf;
-mod osc_type2;
-mod osc_type2_need;
-mod path;
-mod pinv;
-mod potential;
-mod resolved_rate;
-mod sc_adjoint;
-mod solution;
-mod spec;
-mod sr_inverse;
-mod stack;
-mod svf;
-mod task;
-mod trajectory;
-mod virtual_control;
+pub mod orientation;
+pub mod potential;
+pub mod solution;
+pub mod spec;
+pub mod stack;
+pub mod task;
+pub mod torque;
+pub mod velocity;
 
-pub use controller::{Controller, StepContext};
-pub use dls::{damped_solve, solve as dls_solve};
-pub use dls::{Dls, DlsParams};
-pub use dls_selective::solve as dls_selective_solve;
-pub use dls_selective::{DlsSelective, DlsSelectiveParams};
-pub use dls_variable::{damping_squared as variable_damping_squared, solve as dls_variable_solve};
-pub use dls_variable::{DlsVariable, DlsVariableParams};
-pub use error::ControllerError;
-pub use frames::{point_in_world, rotation_in_world, world_from_fixed_link, FixedFrame};
-pub use gains::OscGains;
-pub use goal_spec::{CircleSpec, GoalSpec, HoldSpec, LineSpec, OrientationSpec, WaypointsSpec};
-pub use joint_stops::{STOP_ACCEL_RATE, STOP_DAMPING, STOP_MARGIN, STOP_RATE};
-pub use limits::{clip_to_limits, scale_to_limits, JointLimitSet};
-pub use orientation::{log_map, orientation_error, orientation_error_cross};
-pub use osc::{solve as osc_solve, task_acceleration, VELOCITY_GUARD_GAIN};
-pub use osc::{LambdaInverse, Osc, OscInfo, OscParams, OscWorkspace};
-pub use osc_dls::{OscDls, OscDlsParams};
-pub use osc_svf::filtered_jacobian;
-pub use osc_svf::{OscSvf, OscSvfParams};
-pub use osc_type2::{BoundaryJacobian, OscType2, OscType2Params, Type2Mode, Type2Variant};
-pub use path::{saturated_goal_law, LinePath};
-pub use pinv::solve as pinv_solve;
-pub use pinv::{Pinv, PinvParams};
-pub use potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
-pub use resolved_rate::{ResolvedRate, VelocityInput, VelocityMethod};
-pub use sc_adjoint::{solve as sc_adjoint_solve, ScInput, ScOutput};
-pub use sc_adjoint::{ScAdjoint, ScAdjointParams, ScBranch, ScState};
-pub use solution::{CommandKind, Diagnostics, ModeTracker, Solution, Status, Transition};
-pub use spec::ControllerSpec;
-pub use sr_inverse::{damping as sr_damping, solve as sr_inverse_solve};
-pub use sr_inverse::{SrInverse, SrInverseParams};
-pub use stack::{world_from_tip_at, ControlStack, StackError};
-pub use svf::{filter as svf_filter, solve as svf_solve};
-pub use svf::{Svf, SvfParams};
-pub use task::{TaskMap, TaskSelection, TrackingError};
-pub use trajectory::{
-    Circle, Goal, Hold, Line, MinJerk, OrientationProfile, Reference, Segment, Trajectory,
-    Waypoints,
-};
-pub use virtual_control::{
-    solve as virtual_control_solve, solve_rank as virtual_control_solve_rank,
-};
-pub use virtual_control::{NullInput, VirtualControl, VirtualControlParams};
+/// The types a control loop names: `use singular_control::prelude::*;`.
+pub mod prelude {
+    pub use crate::controller::{Controller, StepContext};
+    pub use crate::error::ControllerError;
+    pub use crate::goal::{Goal, GoalSpec, Reference, Trajectory};
+    pub use crate::solution::{CommandKind, Diagnostics, Solution, Status};
+    pub use crate::spec::ControllerSpec;
+    pub use crate::stack::{ControlStack, StackError};
+    pub use crate::task::TaskSelection;
+}

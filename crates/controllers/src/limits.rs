@@ -4,6 +4,10 @@
 //! resolved-rate command and the SC direction stay exact); torques are clipped per joint
 //! (gravity compensation of the unsaturated joints is kept).
 
+pub(crate) mod joint_stops;
+
+pub use joint_stops::{STOP_ACCEL_RATE, STOP_DAMPING, STOP_MARGIN, STOP_RATE};
+
 use nalgebra::DVector;
 use singular_model::RobotModel;
 

@@ -226,7 +226,7 @@ pub struct Transition {
 /// Detects mode changes for the recorder: feed it every step's status.
 ///
 /// ```
-/// use singular_control::{ModeTracker, Status};
+/// use singular_control::{solution::ModeTracker, solution::Status};
 /// let mut m = ModeTracker::default();
 /// assert!(m.update(Status::Tracking).is_some()); // the first step is a change
 /// assert!(m.update(Status::Saturated).is_none()); // saturation is not a mode change

@@ -2,7 +2,7 @@
 //! [`ControllerSpec::build`].
 //!
 //! ```
-//! use singular_control::ControllerSpec;
+//! use singular_control::spec::ControllerSpec;
 //! let spec: ControllerSpec = toml::from_str(r#"
 //!     kind = "dls_variable"
 //!     lambda_max = 0.1
@@ -20,22 +20,22 @@ use singular_analysis::TaskSpace;
 use singular_model::RobotModel;
 
 use crate::controller::Controller;
-use crate::dls::{Dls, DlsParams};
-use crate::dls_selective::{DlsSelective, DlsSelectiveParams};
-use crate::dls_variable::{DlsVariable, DlsVariableParams};
-use crate::gains::with_flat_gains;
-use crate::osc::{Osc, OscParams};
-use crate::osc_dls::{OscDls, OscDlsParams};
-use crate::osc_svf::{OscSvf, OscSvfParams};
-use crate::osc_type2::{OscType2, OscType2Params};
-use crate::pinv::{Pinv, PinvParams};
-use crate::resolved_rate::ResolvedRate;
-use crate::sc_adjoint::{ScAdjoint, ScAdjointParams};
+use crate::error::ControllerError;
 use crate::solution::CommandKind;
-use crate::sr_inverse::{SrInverse, SrInverseParams};
-use crate::svf::{Svf, SvfParams};
-use crate::virtual_control::{VirtualControl, VirtualControlParams};
-use crate::ControllerError;
+use crate::torque::gains::with_flat_gains;
+use crate::torque::osc::{Osc, OscParams};
+use crate::torque::osc_dls::{OscDls, OscDlsParams};
+use crate::torque::osc_svf::{OscSvf, OscSvfParams};
+use crate::torque::osc_type2::{OscType2, OscType2Params};
+use crate::velocity::dls::{Dls, DlsParams};
+use crate::velocity::dls_selective::{DlsSelective, DlsSelectiveParams};
+use crate::velocity::dls_variable::{DlsVariable, DlsVariableParams};
+use crate::velocity::pinv::{Pinv, PinvParams};
+use crate::velocity::resolved_rate::ResolvedRate;
+use crate::velocity::sc_adjoint::{ScAdjoint, ScAdjointParams};
+use crate::velocity::sr_inverse::{SrInverse, SrInverseParams};
+use crate::velocity::svf::{Svf, SvfParams};
+use crate::velocity::virtual_control::{VirtualControl, VirtualControlParams};
 
 /// Which controller, with its parameters (every field has a serde default).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

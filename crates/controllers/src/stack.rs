@@ -7,7 +7,7 @@
 //! plugin all tick through this type; nothing else builds a [`StepContext`].
 //!
 //! ```
-//! use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+//! use singular_control::{stack::ControlStack, spec::ControllerSpec, goal::GoalSpec};
 //! use nalgebra::DVector;
 //! let model = singular_model::sample::planar(&[1.0, 1.0, 1.0]);
 //! let spec: ControllerSpec = toml::from_str("kind = \"dls\"\ntask = \"planar\"").unwrap();
@@ -24,12 +24,12 @@ use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
-use crate::goal_spec::GoalSpec;
+use crate::error::ControllerError;
+use crate::goal::goal_spec::GoalSpec;
+use crate::goal::trajectory::{Goal, Reference, Trajectory};
 use crate::orientation::orientation_error;
 use crate::solution::Solution;
 use crate::spec::ControllerSpec;
-use crate::trajectory::{Goal, Reference, Trajectory};
-use crate::ControllerError;
 
 /// Why a [`ControlStack`] could not be built; each variant names the part at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -130,7 +130,7 @@ impl<G: Trajectory> ControlStack<G> {
     /// the controller step at the measured state. `q` and `q̇` have `dof` entries (model
     /// joint order); the returned command is a joint velocity or a joint torque (see
     /// [`Solution::kind`]). A state of the wrong length is not ticked: the solution is then
-    /// a zero command with [`crate::Status::InvalidInput`], and the kinematics keep the last
+    /// a zero command with [`crate::solution::Status::InvalidInput`], and the kinematics keep the last
     /// good state.
     pub fn tick(&mut self, t: f64, q: &DVector<f64>, qd: &DVector<f64>) -> &Solution {
         let n = self.model.dof();
@@ -159,7 +159,7 @@ impl<G: Trajectory> ControlStack<G> {
     }
 
     /// The tool pose error of the last tick against `reference`, world frame:
-    /// `(p_d − p, e_o)` in (m, rad), `e_o` as in [`crate::orientation_error`].
+    /// `(p_d − p, e_o)` in (m, rad), `e_o` as in [`crate::orientation::orientation_error`].
     pub fn pose_error(&self, reference: &Reference) -> (Vector3<f64>, Vector3<f64>) {
         let pose = &self.kin.world_from_tip;
         (

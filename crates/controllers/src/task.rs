@@ -9,8 +9,8 @@ use nalgebra::{DMatrix, DVector, Rotation3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use singular_analysis::TaskSpace;
 
+use crate::goal::trajectory::{stack, Reference};
 use crate::orientation::orientation_error;
-use crate::trajectory::{stack, Reference};
 
 /// Which task rows a controller uses (serde: `task = "full"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -3,7 +3,7 @@
 //! fewer joints than task rows, as many, and more.
 
 use nalgebra::DVector;
-use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+use singular_control::{goal::GoalSpec, spec::ControllerSpec, stack::ControlStack};
 
 /// The default spec of every kind, plus the type-II paper law.
 fn specs() -> Vec<(String, ControllerSpec)> {

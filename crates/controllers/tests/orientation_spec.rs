@@ -3,7 +3,7 @@
 //! nalgebra's `Rotation3::from_matrix` looped forever or returned another rotation.
 
 use nalgebra::Matrix3;
-use singular_control::OrientationSpec;
+use singular_control::goal::OrientationSpec;
 
 fn read(m: [[f64; 3]; 3]) -> Matrix3<f64> {
     *OrientationSpec::Matrix(m)

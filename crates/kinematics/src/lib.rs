@@ -55,3 +55,10 @@ pub use jacobian::{point_jacobian, tip_jacobian};
 pub use jacobian_derivative::{jacobian_derivative, jacobian_directional, jacobian_partial};
 pub use rnea::{coriolis_and_gravity, dynamics_terms, rnea};
 pub use spatial::{Twist, Wrench};
+
+/// The names a kinematics and dynamics loop uses: `use singular_kinematics::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        dynamics_terms, mass_matrix, tip_jacobian, update_kinematics, DynamicsData, KinematicsData,
+    };
+}

@@ -116,3 +116,10 @@ pub use data::{
 pub use error::RecordError;
 pub use mcap_recorder::{partial_path, McapOptions, McapRecorder, RecordRate};
 pub use recorder::{LogLevel, RecordSummary, Recorder};
+
+/// The names a recording uses: `use singular_record::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        McapOptions, McapRecorder, RecordError, RecordRate, Recorder, RecordingHeader, Sample,
+    };
+}

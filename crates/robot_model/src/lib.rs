@@ -30,3 +30,10 @@ pub use package::{resolve_uri, PackagePath};
 pub use urdf::{ModelOptions, UrdfSource, MAX_MAGNITUDE, MAX_URDF_BYTES};
 pub use urdf_rs;
 pub use xml_scan::{MAX_DEPTH, MAX_LINKS};
+
+/// The names a model uses: `use singular_model::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        JointId, JointKind, LinkId, ModelError, ModelOptions, PackagePath, RobotModel, UrdfSource,
+    };
+}

@@ -33,7 +33,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
-use singular_control::{ControlStack, ControllerSpec, Trajectory};
+use singular_control::{goal::Trajectory, spec::ControllerSpec, stack::ControlStack};
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_record::{
     FrameEdge, HealthCounters, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
@@ -284,7 +284,7 @@ impl Loop {
     }
 
     /// The recording block of `run_one`: the runner's sampler → one MCAP sample.
-    fn record_sample(&mut self, t: f64, status: singular_control::Status, which: usize) {
+    fn record_sample(&mut self, t: f64, status: singular_control::solution::Status, which: usize) {
         let stack = &self.stack;
         let reference = stack.goal().sample(t);
         let sol = stack.solution();
@@ -424,7 +424,7 @@ fn controller_steps(c: &mut Criterion) {
     update_kinematics(&model, &mut kin, &states[0].0, &states[0].1);
     // a world-frame line 5 cm along x from the tip position at the start
     let p = kin.world_from_tip.translation.vector;
-    let spec: singular_control::GoalSpec = toml::from_str(&format!(
+    let spec: singular_control::goal::GoalSpec = toml::from_str(&format!(
         "kind = \"line\"\nto = [{}, {}, {}]\nduration = 1.0",
         p.x + 0.05,
         p.y,

@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use nalgebra::DVector;
-use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+use singular_control::{goal::GoalSpec, spec::ControllerSpec, stack::ControlStack};
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel};
 

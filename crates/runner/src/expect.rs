@@ -269,7 +269,7 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
                 }
             }
             HandleClaim::Mode([label, status]) => {
-                let handling = singular_control::Status::ALL
+                let handling = singular_control::solution::Status::ALL
                     .iter()
                     .any(|st| st.name() == status && crate::run::is_handling(*st));
                 if !handling {

@@ -1,7 +1,7 @@
 //! Scenarios and the closed loop that runs them, plus reports and singularity maps.
 //!
 //! One control step, in order (each a named stage of another crate):
-//! `env.read_state` (q, q̇) → `singular_control::ControlStack::tick` (kinematics, singularity
+//! `env.read_state` (q, q̇) → `singular_control::stack::ControlStack::tick` (kinematics, singularity
 //! analysis, controller step: command, status) → `env.apply` → `env.step` → the observers
 //! (summary and trace, contacts, `Recorder::record`, which observes only).
 #![warn(missing_docs)]
@@ -76,4 +76,12 @@ pub enum RunnerError {
         /// OS or encoder message.
         message: String,
     },
+}
+
+/// The names a scripted run uses: `use singular_runner::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        compare, prepare, run_one, CompareOutput, RunOptions, RunOutput, RunSummary, RunnerError,
+        Scenario,
+    };
 }

@@ -1,4 +1,4 @@
-//! The observers of a run: what `run_one` does around each [`singular_control::ControlStack::tick`]
+//! The observers of a run: what `run_one` does around each [`singular_control::stack::ControlStack::tick`]
 //! besides actuating. Each is sized once before the loop and allocates nothing per step.
 //!
 //! - [`SummaryObserver`]: the metrics of the summary, the mode changes and the per-step trace;
@@ -7,7 +7,7 @@
 
 use nalgebra::{DVector, Isometry3, Vector3};
 use singular_analysis::{Region, SingularityReport};
-use singular_control::{CommandKind, ModeTracker, Solution, Transition};
+use singular_control::solution::{CommandKind, ModeTracker, Solution, Transition};
 use singular_kinematics::{world_from_link, KinematicsData};
 use singular_model::RobotModel;
 use singular_record::{
@@ -202,7 +202,7 @@ pub struct StepView<'a> {
     /// Tool position and orientation error (m, rad), world frame.
     pub error: (Vector3<f64>, Vector3<f64>),
     /// The controller's status.
-    pub status: singular_control::Status,
+    pub status: singular_control::solution::Status,
     /// Health counters so far.
     pub health: HealthCounters,
 }

@@ -18,7 +18,7 @@
 //!   having passed the rest of the path; `path_completion` is then 1.
 
 use nalgebra::{Isometry3, Rotation3, Vector3};
-use singular_control::{Goal, OrientationProfile, Trajectory};
+use singular_control::goal::{Goal, OrientationProfile, Trajectory};
 
 /// Distance (m) from the path's end within which the tip has completed the path.
 pub const END_TOLERANCE: f64 = 1e-3;
@@ -421,7 +421,9 @@ impl PathSummary {
 mod tests {
     use super::*;
     use nalgebra::{Translation3, Unit, UnitQuaternion};
-    use singular_control::{Circle, Hold, Line, MinJerk, Reference, Waypoints};
+    use singular_control::{
+        goal::Circle, goal::Hold, goal::Line, goal::MinJerk, goal::Reference, goal::Waypoints,
+    };
 
     fn pose(p: Vector3<f64>, r: Rotation3<f64>) -> Isometry3<f64> {
         Isometry3::from_parts(

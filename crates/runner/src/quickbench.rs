@@ -8,7 +8,7 @@ use std::time::Instant;
 use nalgebra::DVector;
 use serde::Serialize;
 use singular_analysis::{analyze, AnalysisParams, SingularityData};
-use singular_control::{ControlStack, ControllerSpec};
+use singular_control::{spec::ControllerSpec, stack::ControlStack};
 use singular_kinematics::{
     bias_acceleration, coriolis_and_gravity, forward_kinematics, mass_matrix, rnea, tip_jacobian,
     update_kinematics, DynamicsData, KinematicsData,
@@ -148,7 +148,7 @@ pub fn quick_bench(
     out.stages.push(time("singularity_analysis", budget_s, || {
         analyze(model, &kin, &params, &mut sdata)
     }));
-    let goal_spec: singular_control::GoalSpec =
+    let goal_spec: singular_control::goal::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| RunnerError::Invalid {
             field: "bench goal".into(),
             message: e.to_string(),

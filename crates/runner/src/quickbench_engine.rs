@@ -6,7 +6,7 @@ use std::hint::black_box;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 use singular_analysis::{svd_into, Svd};
-use singular_control::{ControlStack, ControllerSpec};
+use singular_control::{spec::ControllerSpec, stack::ControlStack};
 use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use singular_model::{RobotModel, UrdfSource};
 use singular_sim::{Environment, Obstacle, RapierEnv, RapierOptions};
@@ -97,7 +97,7 @@ pub(crate) fn engine_stages(
     let mut env = RapierEnv::new(&urdf.robot, model, &options)?;
     env.set_state(&q_hold, &zero)?;
     let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
-    let goal_spec: singular_control::GoalSpec =
+    let goal_spec: singular_control::goal::GoalSpec =
         toml::from_str("kind = \"hold\"").map_err(|e| invalid("bench goal", e))?;
     let mut stack = match ControlStack::from_specs(model, &spec, &goal_spec, &q_hold, 1e-3) {
         Ok(stack) => stack,

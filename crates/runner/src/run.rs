@@ -2,15 +2,17 @@
 //! sense → kinematics → analysis → control → actuate → step → record.
 //!
 //! About 520 lines: preparing a run (model, IK start, environment, recorder) and the loop that
-//! drives [`singular_control::ControlStack`] share the scenario's error context; the loop itself is
-//! `run_one` (about 150 lines), the per-step tick is the stack's.
+//! drives [`singular_control::stack::ControlStack`] share the scenario's error context; the loop itself is
+//! `run_one`, whose stages are the methods of `RunLoop`; the per-step tick is the stack's.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use singular_control::{world_from_tip_at, ControlStack, StackError, Trajectory};
+use singular_control::goal::{Reference, Trajectory};
+use singular_control::stack::{world_from_tip_at, ControlStack, StackError};
 use singular_model::{ModelOptions, RobotModel, UrdfSource};
 use singular_record::{
     FrameEdge, LogLevel, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
@@ -261,7 +263,7 @@ fn header(
     s: &Scenario,
     p: &Prepared,
     label: &str,
-    spec: &singular_control::ControllerSpec,
+    spec: &singular_control::spec::ControllerSpec,
     m: usize,
 ) -> (RecordingHeader, Vec<Isometry3<f64>>) {
     let links = p.model.links();
@@ -329,7 +331,7 @@ pub fn build_stack(
     s: &Scenario,
     p: &Prepared,
     label: &str,
-    spec: &singular_control::ControllerSpec,
+    spec: &singular_control::spec::ControllerSpec,
     q0: &DVector<f64>,
 ) -> Result<ControlStack, RunnerError> {
     ControlStack::from_specs(&p.model, spec, &s.goal, q0, s.sim.dt).map_err(|e| match e {
@@ -346,17 +348,7 @@ fn all_finite(v: &DVector<f64>) -> bool {
 /// Runs scenario `s` under the controller labelled `label`: the stack's tick, the engine, and
 /// the observers (summary and trace, contacts, recording sampler).
 pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOutput, RunnerError> {
-    let spec = s
-        .controllers
-        .get(label)
-        .ok_or_else(|| RunnerError::Invalid {
-            field: "--controller".into(),
-            message: format!(
-                "unknown controller \"{label}\" in {} (labels: {})",
-                s.source.display(),
-                s.labels().join(", ")
-            ),
-        })?;
+    let spec = controller_spec(s, label)?;
     let owned;
     let p = match opts.prepared {
         Some(p) => p,
@@ -365,142 +357,284 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             &owned
         }
     };
-    let model = &p.model;
-    let n = model.dof();
-    let mut env = build_env(s, p)?;
-
-    // buffers, sized once
-    let mut q = DVector::zeros(n);
-    let mut qd = DVector::zeros(n);
-    env.read_state(&mut q, &mut qd);
-    let mut stack = build_stack(s, p, label, spec, &q)?;
-    let m = stack.analysis().report.raw.sigma.len();
-    let steps = s.steps();
-    let mut obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
-    let mut path = PathObserver::new(stack.goal());
-    let (hdr, fixed_frames) = header(s, p, label, spec, m);
-    let mut sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
-    let mut log_line = String::with_capacity(128);
-    let mut recorder = open_recorder(s, opts)?;
-    recorder.begin(&hdr)?;
-
+    let mut run = RunLoop::start(s, p, label, spec, opts)?;
     let started = Instant::now();
-    let dt = s.sim.dt;
-    let mut last_progress = 0usize;
-    let mut final_status: &'static str = "not_started";
-    let mut stop_error: Option<RunnerError> = None;
-    for k in 0..steps {
+    for k in 0..run.steps {
         if opts.interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-            obs.summary_mut().interrupted = true;
+            run.obs.summary_mut().interrupted = true;
             break;
         }
-        let t = k as f64 * dt;
-        // sense
+        if run.step(k).is_break() {
+            break;
+        }
+    }
+    run.finish(p, started)
+}
+
+/// `(scenario, label) => the controller's spec`, or an error naming the labels there are.
+fn controller_spec<'s>(
+    s: &'s Scenario,
+    label: &str,
+) -> Result<&'s singular_control::spec::ControllerSpec, RunnerError> {
+    s.controllers
+        .get(label)
+        .ok_or_else(|| RunnerError::Invalid {
+            field: "--controller".into(),
+            message: format!(
+                "unknown controller \"{label}\" in {} (labels: {})",
+                s.source.display(),
+                s.labels().join(", ")
+            ),
+        })
+}
+
+/// The state of one run's loop: the engine, the stack, the observers and the recorder, with
+/// every buffer sized once at [`RunLoop::start`].
+struct RunLoop<'r> {
+    s: &'r Scenario,
+    label: &'r str,
+    model: &'r RobotModel,
+    progress: Option<&'r (dyn Fn(f64) + Sync)>,
+    env: Box<dyn singular_sim::Environment>,
+    stack: ControlStack,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    obs: SummaryObserver,
+    path: PathObserver,
+    sampler: RecordingSampler,
+    recorder: Box<dyn Recorder>,
+    log_line: String,
+    steps: usize,
+    last_progress: usize,
+    final_status: &'static str,
+    stop_error: Option<RunnerError>,
+    out: Option<PathBuf>,
+    /// This tick's reference and pose error `(p_d − p, e_o)`, from [`RunLoop::control`].
+    reference: Reference,
+    errors: (Vector3<f64>, Vector3<f64>),
+}
+
+impl<'r> RunLoop<'r> {
+    /// `(scenario, prepared model, controller spec, options) => engine at q0, stack at the
+    /// engine's state, observers, recorder with its header written`.
+    fn start(
+        s: &'r Scenario,
+        p: &'r Prepared,
+        label: &'r str,
+        spec: &singular_control::spec::ControllerSpec,
+        opts: &'r RunOptions<'_>,
+    ) -> Result<Self, RunnerError> {
+        let model = &p.model;
+        let n = model.dof();
+        let env = build_env(s, p)?;
+        let mut q = DVector::zeros(n);
+        let mut qd = DVector::zeros(n);
         env.read_state(&mut q, &mut qd);
-        if !(all_finite(&q) && all_finite(&qd)) {
-            obs.summary_mut().nan_count += 1;
-            final_status = "non_finite_state";
-            break;
+        let stack = build_stack(s, p, label, spec, &q)?;
+        let m = stack.analysis().report.raw.sigma.len();
+        let steps = s.steps();
+        let obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
+        let path = PathObserver::new(stack.goal());
+        let (hdr, fixed_frames) = header(s, p, label, spec, m);
+        let sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
+        let mut recorder = open_recorder(s, opts)?;
+        recorder.begin(&hdr)?;
+        let reference = stack.goal().sample(0.0);
+        Ok(RunLoop {
+            s,
+            label,
+            model,
+            progress: opts.progress,
+            env,
+            stack,
+            q,
+            qd,
+            obs,
+            path,
+            sampler,
+            recorder,
+            log_line: String::with_capacity(128),
+            steps,
+            last_progress: 0,
+            final_status: "not_started",
+            stop_error: None,
+            out: opts.out.clone(),
+            reference,
+            errors: (Vector3::zeros(), Vector3::zeros()),
+        })
+    }
+
+    /// One step `k` as its stages: sense → the stack's tick (kinematics, analysis, control) and
+    /// the observers → actuate → the engine's step → contacts and the recording → progress.
+    /// `Break` ends the run (non-finite state or command, engine or recorder error).
+    fn step(&mut self, k: usize) -> ControlFlow<()> {
+        let t = k as f64 * self.s.sim.dt;
+        self.sense()?;
+        self.control(t)?;
+        self.actuate()?;
+        self.engine_step()?;
+        self.observe_and_record(t)?;
+        self.report_progress(k);
+        ControlFlow::Continue(())
+    }
+
+    /// `engine => q, q̇`, checked finite, and the joint-limit counters.
+    fn sense(&mut self) -> ControlFlow<()> {
+        self.env.read_state(&mut self.q, &mut self.qd);
+        if !(all_finite(&self.q) && all_finite(&self.qd)) {
+            self.obs.summary_mut().nan_count += 1;
+            self.final_status = "non_finite_state";
+            return ControlFlow::Break(());
         }
-        obs.check_limits(model, &q, &qd);
-        // kinematics, analysis, control
-        stack.tick(t, &q, &qd);
-        let sol = stack.solution();
+        self.obs.check_limits(self.model, &self.q, &self.qd);
+        ControlFlow::Continue(())
+    }
+
+    /// `(t, q, q̇) => the stack's solution`, checked finite; the tracking and path observers,
+    /// and a log line per mode change.
+    fn control(&mut self, t: f64) -> ControlFlow<()> {
+        let dt = self.s.sim.dt;
+        self.stack.tick(t, &self.q, &self.qd);
+        let sol = self.stack.solution();
         if !all_finite(&sol.command) {
-            obs.summary_mut().nan_count += 1;
-            final_status = "non_finite_command";
-            break;
+            self.obs.summary_mut().nan_count += 1;
+            self.final_status = "non_finite_command";
+            return ControlFlow::Break(());
         }
-        let reference = stack.goal().sample(t);
-        let (pe, oe) = stack.pose_error(&reference);
-        let report = &stack.analysis().report;
-        path.observe(t, &stack.kinematics().world_from_tip);
-        if let Some(tr) = obs.after_tick(model, t, dt, sol, &q, &qd, (&pe, &oe), report) {
+        self.reference = self.stack.goal().sample(t);
+        self.errors = self.stack.pose_error(&self.reference);
+        let report = &self.stack.analysis().report;
+        self.path
+            .observe(t, &self.stack.kinematics().world_from_tip);
+        let errors = (&self.errors.0, &self.errors.1);
+        let changed = self
+            .obs
+            .after_tick(self.model, t, dt, sol, &self.q, &self.qd, errors, report);
+        if let Some(tr) = changed {
             use std::fmt::Write as _;
-            log_line.clear();
+            self.log_line.clear();
             let from = tr.from.map_or("start", |f| f.name());
-            let _ = write!(log_line, "{label}: {from} -> {}", tr.to.name());
-            let _ = recorder.log(t, LogLevel::Info, &log_line);
+            let _ = write!(self.log_line, "{}: {from} -> {}", self.label, tr.to.name());
+            let _ = self.recorder.log(t, LogLevel::Info, &self.log_line);
         }
-        // actuate
-        match env.apply(singular_sim::solution_command(sol)) {
-            Ok(act) if act.clamped > 0 => obs.clamped(),
+        ControlFlow::Continue(())
+    }
+
+    /// `solution => engine command` (counted when the engine clamps it).
+    fn actuate(&mut self) -> ControlFlow<()> {
+        let sol = self.stack.solution();
+        match self.env.apply(singular_sim::solution_command(sol)) {
+            Ok(act) if act.clamped > 0 => self.obs.clamped(),
             Ok(_) => {}
             Err(e) => {
-                stop_error = Some(e.into());
-                break;
+                self.stop_error = Some(e.into());
+                return ControlFlow::Break(());
             }
         }
-        final_status = sol.status.name();
-        // physics step
-        if let Err(e) = env.step() {
-            obs.summary_mut().nan_count += 1;
-            final_status = "engine_error";
-            stop_error = Some(e.into());
-            break;
-        }
-        // observe the result (after the step)
-        let force_sum = collect_arm_contacts(env.contacts(), &mut sampler.contacts);
-        if !s.obstacles.is_empty() {
-            obs.contact_force.push(force_sum);
-        }
-        // only build the sample the recorder keeps (`()` keeps none; MCAP decimates by rate)
-        if recorder.wants(t) {
-            let view = StepView {
-                t,
-                q: &q,
-                qd: &qd,
-                tau: env.applied_torques().unwrap_or(sol.command.as_slice()),
-                desired: Isometry3::from_parts(
-                    Translation3::from(reference.position),
-                    UnitQuaternion::from_rotation_matrix(&reference.rotation),
-                ),
-                error: (pe, oe),
-                status: sol.status,
-                health: obs.health,
-            };
-            let kin = stack.kinematics();
-            if let Err(e) = sampler.record(recorder.as_mut(), model, kin, report, &view) {
-                stop_error = Some(e.into());
-                break;
-            }
-        }
-        if let Some(cb) = opts.progress {
-            let pct = (k + 1) * 100 / steps.max(1);
-            if pct != last_progress {
-                last_progress = pct;
-                cb((k + 1) as f64 / steps.max(1) as f64);
-            }
-        }
+        self.final_status = sol.status.name();
+        ControlFlow::Continue(())
     }
-    let (mut summary, trace, contact_force) = obs.finish();
-    summary.final_status = final_status.to_string();
-    summary.wall_time_s = started.elapsed().as_secs_f64();
-    summary.exit_errors = exit_errors(&trace, 0.02);
-    summary.initial_q = p.q0.iter().copied().collect();
-    path.finish().write_into(&mut summary);
-    let touching: Vec<f64> = contact_force.iter().copied().filter(|f| *f > 0.0).collect();
-    if !contact_force.is_empty() {
-        summary.contact_fraction = touching.len() as f64 / contact_force.len() as f64;
-        summary.mean_contact_force = if touching.is_empty() {
-            0.0
-        } else {
-            touching.iter().sum::<f64>() / touching.len() as f64
+
+    /// The engine's step.
+    fn engine_step(&mut self) -> ControlFlow<()> {
+        if let Err(e) = self.env.step() {
+            self.obs.summary_mut().nan_count += 1;
+            self.final_status = "engine_error";
+            self.stop_error = Some(e.into());
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+
+    /// `(engine contacts, stack state) => contact force per step, and the sample the recorder
+    /// keeps` (`()` keeps none; MCAP decimates by rate), after the step.
+    fn observe_and_record(&mut self, t: f64) -> ControlFlow<()> {
+        let force_sum = collect_arm_contacts(self.env.contacts(), &mut self.sampler.contacts);
+        if !self.s.obstacles.is_empty() {
+            self.obs.contact_force.push(force_sum);
+        }
+        if !self.recorder.wants(t) {
+            return ControlFlow::Continue(());
+        }
+        let sol = self.stack.solution();
+        let reference = &self.reference;
+        let view = StepView {
+            t,
+            q: &self.q,
+            qd: &self.qd,
+            tau: self.env.applied_torques().unwrap_or(sol.command.as_slice()),
+            desired: Isometry3::from_parts(
+                Translation3::from(reference.position),
+                UnitQuaternion::from_rotation_matrix(&reference.rotation),
+            ),
+            error: self.errors,
+            status: sol.status,
+            health: self.obs.health,
         };
-        summary.max_contact_force = touching.iter().copied().fold(0.0, f64::max);
+        let kin = self.stack.kinematics();
+        let report = &self.stack.analysis().report;
+        if let Err(e) = self
+            .sampler
+            .record(self.recorder.as_mut(), self.model, kin, report, &view)
+        {
+            self.stop_error = Some(e.into());
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
     }
-    // finish the recording whatever happened, and report its error
-    let finished = recorder.finish();
-    if let Some(e) = stop_error {
-        return Err(e);
+
+    /// Calls the progress callback every 1 % of the steps.
+    fn report_progress(&mut self, k: usize) {
+        if let Some(cb) = self.progress {
+            let pct = (k + 1) * 100 / self.steps.max(1);
+            if pct != self.last_progress {
+                self.last_progress = pct;
+                cb((k + 1) as f64 / self.steps.max(1) as f64);
+            }
+        }
     }
-    finished?;
-    Ok(RunOutput {
-        summary,
-        trace,
-        recording: opts.out.clone(),
-        contact_force,
-    })
+
+    /// `(observers, recorder) => summary (with path and contact metrics), trace, the finished
+    /// recording`; the recording is finished whatever ended the loop, and the first error is
+    /// returned.
+    fn finish(self, p: &Prepared, started: Instant) -> Result<RunOutput, RunnerError> {
+        let RunLoop {
+            obs,
+            path,
+            mut recorder,
+            final_status,
+            stop_error,
+            out,
+            ..
+        } = self;
+        let (mut summary, trace, contact_force) = obs.finish();
+        summary.final_status = final_status.to_string();
+        summary.wall_time_s = started.elapsed().as_secs_f64();
+        summary.exit_errors = exit_errors(&trace, 0.02);
+        summary.initial_q = p.q0.iter().copied().collect();
+        path.finish().write_into(&mut summary);
+        let touching: Vec<f64> = contact_force.iter().copied().filter(|f| *f > 0.0).collect();
+        if !contact_force.is_empty() {
+            summary.contact_fraction = touching.len() as f64 / contact_force.len() as f64;
+            summary.mean_contact_force = if touching.is_empty() {
+                0.0
+            } else {
+                touching.iter().sum::<f64>() / touching.len() as f64
+            };
+            summary.max_contact_force = touching.iter().copied().fold(0.0, f64::max);
+        }
+        let finished = recorder.finish();
+        if let Some(e) = stop_error {
+            return Err(e);
+        }
+        finished?;
+        Ok(RunOutput {
+            summary,
+            trace,
+            recording: out,
+            contact_force,
+        })
+    }
 }
 
 /// Position error norm `delay` seconds after each exit from a handling window.
@@ -538,8 +672,8 @@ pub fn recording_path(template: &Path, label: &str) -> PathBuf {
 }
 
 /// Whether a status is a singularity-handling mode (shaded in plots; exit errors measured).
-pub fn is_handling(status: singular_control::Status) -> bool {
-    use singular_control::Status::*;
+pub fn is_handling(status: singular_control::solution::Status) -> bool {
+    use singular_control::solution::Status::*;
     matches!(
         status.mode(),
         NearSingular

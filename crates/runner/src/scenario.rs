@@ -47,9 +47,9 @@ pub struct Scenario {
     /// Engine and timing.
     pub sim: SimSpec,
     /// The reference.
-    pub goal: singular_control::GoalSpec,
+    pub goal: singular_control::goal::GoalSpec,
     /// Controllers to run, by label (a label is the name in tables, plots and `--controller`).
-    pub controllers: BTreeMap<String, singular_control::ControllerSpec>,
+    pub controllers: BTreeMap<String, singular_control::spec::ControllerSpec>,
     /// Static obstacles (rapier engine only).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
@@ -90,7 +90,7 @@ pub struct RobotSpec {
     pub mesh_collision: MeshCollisionSpec,
     /// Task rows: `full` (6) or `planar` (x, y, yaw).
     #[serde(default)]
-    pub task: singular_control::TaskSelection,
+    pub task: singular_control::task::TaskSelection,
 }
 
 /// How collision meshes become shapes.
@@ -559,7 +559,7 @@ impl Scenario {
                 ));
             }
         }
-        let statuses = singular_control::Status::ALL.map(|s| s.name());
+        let statuses = singular_control::solution::Status::ALL.map(|s| s.name());
         let named = e
             .must_handle
             .iter()

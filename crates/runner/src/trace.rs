@@ -7,7 +7,7 @@ use serde::Serialize;
 pub struct ModeChange {
     /// Simulation time (s).
     pub t: f64,
-    /// Status before ([`singular_control::Status::name`]).
+    /// Status before ([`singular_control::solution::Status::name`]).
     pub from: &'static str,
     /// Status after.
     pub to: &'static str,
@@ -30,7 +30,7 @@ pub struct Trace {
     pub qd: Vec<Vec<f64>>,
     /// Applied joint torque (or commanded joint velocity for velocity controllers), per joint.
     pub effort: Vec<Vec<f64>>,
-    /// The controller's status code (`singular_control::Status::code`).
+    /// The controller's status code (`singular_control::solution::Status::code`).
     pub status: Vec<u8>,
     /// Whether the configuration was in a near-singular or singular region.
     pub in_singular_region: Vec<bool>,

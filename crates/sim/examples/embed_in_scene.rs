@@ -9,7 +9,7 @@
 //!
 //! The scene belongs to the user: `sim` only inserts the arm (`ArmHandles::insert`) and runs
 //! one control tick per physics step (`singular_sim::step_world`: read state → controller → actuators →
-//! the user's own `PhysicsWorld::step`). The controller is a `singular_control::ControlStack`, the
+//! the user's own `PhysicsWorld::step`). The controller is a `singular_control::stack::ControlStack`, the
 //! same tick `singular_runner::run_one` runs (kinematics → singularity analysis → controller step).
 //!
 //! The path is theory §6.5 scenario I′ run backwards: in D-H frame 0 (URDF link `base`) the
@@ -28,7 +28,12 @@ use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use singular_control::{ControlStack, ControllerSpec, GoalSpec, ModeTracker, Trajectory};
+use singular_control::{
+    goal::{GoalSpec, Trajectory},
+    solution::ModeTracker,
+    spec::ControllerSpec,
+    stack::ControlStack,
+};
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, UrdfSource};
 use singular_sim::rapier::prelude::{

@@ -19,7 +19,7 @@
 #![allow(dead_code)]
 
 use nalgebra::DVector;
-use singular_control::{ControlStack, ControllerSpec, GoalSpec};
+use singular_control::{goal::GoalSpec, spec::ControllerSpec, stack::ControlStack};
 use singular_model::{ModelOptions, UrdfSource};
 use singular_sim::rapier::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Vector};
 use std::path::Path;
@@ -96,7 +96,7 @@ pub fn run(urdf: &Path, seconds: f64) -> Result<Tracking, Box<dyn std::error::Er
 
 /// Not glue: what the test checks (the stack's error of the tick at `t` against its goal).
 fn measure(m: &mut Tracking, stack: &ControlStack, t: f64) {
-    use singular_control::Trajectory;
+    use singular_control::goal::Trajectory;
     let e = stack.pose_error(&stack.goal().sample(t)).0.norm();
     let q2 = stack.kinematics().q[1];
     m.max_error = m.max_error.max(e);

@@ -80,3 +80,11 @@ pub use rapier3d_f64 as rapier;
 /// controllers are f64 throughout; values cross into the engine's precision only in
 /// `convert.rs` and where a builder takes a scalar.
 pub type Real = rapier::math::Real;
+
+/// The names a simulation uses: `use singular_sim::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        insert_arm, step_world, world_dt, ArmController, ArmOptions, Environment, IdealEnv,
+        IdealOptions, RapierEnv, RapierOptions, Real, SimError,
+    };
+}

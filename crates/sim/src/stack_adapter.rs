@@ -1,11 +1,15 @@
-//! The project's controllers in a rapier scene: [`singular_control::ControlStack`] as an
+//! The project's controllers in a rapier scene: [`singular_control::stack::ControlStack`] as an
 //! [`ArmController`] (feature `controllers`, on by default).
 //!
 //! This is the one file of `sim` that names `controllers`; the rest of the crate knows no
 //! controller, and `controllers` never depends on `sim`.
 
 use nalgebra::DVector;
-use singular_control::{CommandKind, ControlStack, Solution, Trajectory};
+use singular_control::{
+    goal::Trajectory,
+    solution::{CommandKind, Solution},
+    stack::ControlStack,
+};
 
 use crate::plugin::ArmController;
 use crate::Command;

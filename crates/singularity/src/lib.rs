@@ -69,3 +69,11 @@ pub use structure312::{
 };
 pub use svd::{svd_into, svd_pair_into, svd_pair_update_into, svd_update_into, svd_warm_into, Svd};
 pub use task::{AnalysisParams, TaskSpace};
+
+/// The names an analysis uses: `use singular_analysis::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        analyze, AnalysisParams, Classification, Region, SingularityData, SingularityKind,
+        SingularityReport, Svd, TaskSpace,
+    };
+}

@@ -44,7 +44,7 @@ pub fn qdeg(v: &[f64]) -> DVector<f64> {
 
 /// world_from_frame0 of the NTU arms (link `base`).
 pub fn world_from_base(model: &RobotModel) -> Isometry3<f64> {
-    singular_control::world_from_fixed_link(model, "base").unwrap()
+    singular_control::frames::world_from_fixed_link(model, "base").unwrap()
 }
 
 /// A point given in D-H frame 0, in the world.

@@ -4,8 +4,11 @@
 
 use nalgebra::{DVector, Vector3};
 use singular_control::{
-    CommandKind, ControlStack, Controller, ControllerSpec, Diagnostics, Goal, ModeTracker, Status,
-    Trajectory, Transition,
+    controller::Controller,
+    goal::{Goal, Trajectory},
+    solution::{CommandKind, Diagnostics, ModeTracker, Status, Transition},
+    spec::ControllerSpec,
+    stack::ControlStack,
 };
 use singular_model::RobotModel;
 use singular_sim::{Environment, IdealEnv, IdealOptions};

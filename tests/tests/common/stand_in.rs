@@ -7,7 +7,7 @@ use nalgebra::{
 };
 use singular_model::RobotModel;
 
-use singular_control::{Goal, Line, MinJerk, OrientationProfile, Waypoints};
+use singular_control::goal::{Goal, Line, MinJerk, OrientationProfile, Waypoints};
 
 /// A scenario: goal, start state and duration.
 #[derive(Debug, Clone)]
@@ -23,7 +23,7 @@ pub struct Scenario {
 }
 
 fn frame0(model: &RobotModel) -> Result<Isometry3<f64>, String> {
-    singular_control::world_from_fixed_link(model, "base").map_err(|e| e.to_string())
+    singular_control::frames::world_from_fixed_link(model, "base").map_err(|e| e.to_string())
 }
 
 fn p0(w: &Isometry3<f64>, p: [f64; 3]) -> Vector3<f64> {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use singular_control::Trajectory;
+use singular_control::goal::Trajectory;
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel, UrdfSource};
 

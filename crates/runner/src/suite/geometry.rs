@@ -4,7 +4,7 @@
 
 use nalgebra::{DVector, Isometry3, Matrix3, Vector3};
 use singular_analysis::{ArmStructure, Sinusoid};
-use singular_control::{Goal, Trajectory};
+use singular_control::goal::{Goal, Trajectory};
 use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use singular_model::RobotModel;
 

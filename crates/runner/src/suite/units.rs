@@ -66,7 +66,7 @@ pub fn parse_sweep(s: &str) -> Result<Sweep, RunnerError> {
     let (kind, param) = lhs
         .split_once('.')
         .ok_or_else(|| bad("no '.' between kind and parameter"))?;
-    if singular_control::ControllerSpec::default_for(kind).is_none() {
+    if singular_control::spec::ControllerSpec::default_for(kind).is_none() {
         return Err(bad(&format!("unknown controller kind \"{kind}\"")));
     }
     let values = rhs
@@ -120,7 +120,7 @@ pub fn controller_set(sweeps: &[Sweep]) -> Result<Vec<ControllerEntry>, RunnerEr
         for v in &sw.values {
             let label = format!("{}:{}={v:?}", sw.kind, sw.param);
             let toml = format!("kind = \"{}\"\n{} = {v:?}\n", sw.kind, sw.param);
-            toml::from_str::<singular_control::ControllerSpec>(&toml).map_err(|e| {
+            toml::from_str::<singular_control::spec::ControllerSpec>(&toml).map_err(|e| {
                 invalid(
                     "--sweep",
                     format!("{}.{}: {}", sw.kind, sw.param, e.message().trim()),

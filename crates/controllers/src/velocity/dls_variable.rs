@@ -10,12 +10,12 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use singular_analysis::Svd;
 
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
 use crate::linalg::svd_apply;
-use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "dls_variable"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -21,12 +21,12 @@ use nalgebra::{DVector, Vector6};
 use serde::{Deserialize, Serialize};
 use singular_model::RobotModel;
 
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
 use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
-use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{VelocityInput, VelocityMethod};
 
 /// What drives the null components of ζ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -55,7 +55,7 @@ pub struct VirtualControlParams {
     /// k_null (rad/s per unit of ∇V). Default 2 [STAND-IN].
     pub null_gain: f64,
     /// κ of the symmetry-breaking term added along the smallest mode's null direction
-    /// ([`crate::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
+    /// ([`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
     pub symmetry_breaking: f64,
     /// Closed-loop gain K (1/s). Default 20 [STAND-IN].
     pub gain: f64,

@@ -1,7 +1,7 @@
 //! Goals as data: a serde tagged enum a scenario TOML deserialises, built into a [`Goal`].
 //!
 //! ```
-//! use singular_control::GoalSpec;
+//! use singular_control::goal::GoalSpec;
 //! let spec: GoalSpec = toml::from_str(r#"
 //!     kind = "line"
 //!     to = [0.3, 0.0, 0.2]
@@ -16,11 +16,11 @@ use nalgebra::{Isometry3, Matrix3, Quaternion, Rotation3, Unit, UnitQuaternion, 
 use serde::{Deserialize, Serialize};
 use singular_model::RobotModel;
 
+use crate::error::ControllerError;
 use crate::frames::FixedFrame;
-use crate::trajectory::{
+use crate::goal::trajectory::{
     Circle, Goal, Hold, Line, MinJerk, OrientationProfile, Reference, Waypoints,
 };
-use crate::ControllerError;
 
 /// An orientation in the spec's frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

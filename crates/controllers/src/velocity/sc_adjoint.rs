@@ -32,11 +32,11 @@ use serde::{Deserialize, Serialize};
 use singular_analysis::Svd;
 use singular_model::RobotModel;
 
+use crate::error::ControllerError;
 use crate::error::{at_least_one, non_negative, positive, positive_or_inf};
-use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{VelocityInput, VelocityMethod};
 use singular_kinematics::jacobian_directional;
 
 mod kernel;

@@ -10,11 +10,11 @@ use singular_analysis::{SingularityReport, TaskSpace};
 use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
-use crate::joint_stops::JointStops;
+use crate::error::ControllerError;
+use crate::limits::joint_stops::JointStops;
 use crate::limits::{all_finite, scale_to_limits, JointLimitSet};
 use crate::solution::{CommandKind, Solution, Status};
 use crate::task::{tip_state, TaskMap, TrackingError};
-use crate::ControllerError;
 
 /// What a velocity method reads in one step.
 pub struct VelocityInput<'a> {

@@ -362,7 +362,7 @@ impl Trajectory for Hold {
     }
 }
 
-/// A built goal: one of the trajectory kinds (what [`crate::GoalSpec::build`] returns).
+/// A built goal: one of the trajectory kinds (what [`crate::goal::GoalSpec::build`] returns).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {
     /// Minimum-jerk line.

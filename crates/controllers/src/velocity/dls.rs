@@ -7,12 +7,12 @@
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::{Deserialize, Serialize};
 
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
 use crate::linalg::{cholesky, cholesky_solve, jjt, jt_y, MAX_TASK};
-use crate::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 use crate::solution::Solution;
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "dls"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -7,12 +7,12 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::dls::damped_solve;
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
-use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::dls::damped_solve;
+use crate::velocity::resolved_rate::{VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "sr_inverse"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -98,7 +98,7 @@ pub struct OscType2Params {
     /// k_V of τ_0 = −k_V ∇V (N·m per unit gradient). Default 2 [STAND-IN].
     pub k_potential: f64,
     /// κ of the symmetry-breaking term `−k_V κ V sign(∇V·ṽ_s) ṽ_s` added to τ_0 (see
-    /// [`crate::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
+    /// [`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
     pub symmetry_breaking: f64,
     /// K_d of τ_0 = −K_d q̇ in the internal mode (N·m·s/rad). Default 0.15 [STAND-IN: about
     /// critical for the stand-in arm's light q1/q3 null motion].

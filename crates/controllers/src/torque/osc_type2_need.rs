@@ -32,8 +32,8 @@ use nalgebra::{DMatrix, Vector3, Vector6};
 
 use crate::controller::StepContext;
 use crate::fold_rate::{fold_rate, FoldRateWorkspace};
-use crate::osc::{solve, LambdaInverse, Prepared, TorqueCommon};
 use crate::solution::Status;
+use crate::torque::osc::{solve, LambdaInverse, Prepared, TorqueCommon};
 
 /// A collapsed direction is reported as a singularity (`internal_collapsed`,
 /// `boundary_fold_back`) only while its σ̃ is below this multiple of the analysis's
@@ -151,8 +151,29 @@ pub(crate) struct NeedParams {
     pub joints: [usize; 3],
 }
 
+/// The boundary stage's output: the task acceleration, pose error and reference velocity
+/// with the reference bent inside the reachable shell.
+struct FoldedReference {
+    fstar: Vector6<f64>,
+    pose_err: Vector6<f64>,
+    vel_ref: Vector6<f64>,
+}
+
+/// The internal stage's output: the gain `h_i` of each singular direction.
+struct DirectionGains {
+    h: [f64; 6],
+    /// Directions the SVD has: min(m, n).
+    k: usize,
+    /// The smallest σ̃_i/h_i (1: nothing cut).
+    min_ratio: f64,
+    /// σ̃ of the direction with the smallest σ̃_i/h_i.
+    sigma_limiting: f64,
+}
+
 /// One tick of the need-based law into `common.sol` (status and diagnostics set; the caller
-/// runs `common.finish`).
+/// runs `common.finish`), as named stages: [`fold_reference`] → [`joint_allowance`] →
+/// [`direction_gains`] → [`escape_push`] → [`blended_jacobian`] → OSC solve →
+/// [`report_status`].
 pub(crate) fn need_step(
     common: &mut TorqueCommon,
     st: &mut NeedState,
@@ -160,11 +181,54 @@ pub(crate) fn need_step(
     ctx: &StepContext<'_>,
     prep: &Prepared,
 ) {
+    let folded = fold_reference(st, p, ctx, prep);
+    let length = prep.length;
+    let a = common.scaled_task(&(folded.fstar - prep.jdqd), length);
+    let mut xr = folded.vel_ref;
+    for i in 0..6 {
+        if p.k_v[i] > 0.0 {
+            xr[i] += p.k_p[i] / p.k_v[i] * folded.pose_err[i];
+        }
+    }
+    let xr = common.scaled_task(&xr, length);
+    joint_allowance(common, st, p.limit_share);
+    let gains = direction_gains(common, st, p, ctx, &xr, &a);
+    let mut a = a;
+    escape_push(common, st, p, ctx, &gains, &folded.pose_err, length, &mut a);
+    blended_jacobian(st, ctx, &gains);
+    let m = common.map.dim();
+    let info = solve(
+        &st.j_h,
+        m,
+        &common.dynamics.chol,
+        &common.bias,
+        &a,
+        // J̃_h has rank < m when the arm has fewer joints than task rows
+        if gains.k == m {
+            LambdaInverse::Cholesky
+        } else {
+            LambdaInverse::Pseudo { rel_tol: 1e-10 }
+        },
+        None,
+        &mut common.ws,
+        &mut common.sol.command,
+    );
+    report_status(common, st, p, ctx, &gains);
+    common.sol.diagnostics.task_rank = info.rank;
+}
+
+/// Boundary: `(shoulder, elbow, wrist positions, x_d(t), ẋ_d, ẍ_d, F*) => F*', e', ẋ_d'` with
+/// the desired wrist centre kept inside the reachable shell (sets `st.folding`).
+fn fold_reference(
+    st: &mut NeedState,
+    p: &NeedParams,
+    ctx: &StepContext<'_>,
+    prep: &Prepared,
+) -> FoldedReference {
     let kin = ctx.kin;
     let body = |i: usize| kin.body_pos.get(i).copied().unwrap_or_else(Vector3::zeros);
     let (s, e, w) = (body(p.joints[0]), body(p.joints[1]), body(p.joints[2]));
     let (l_u, l_f) = ((e - s).norm(), (w - e).norm());
-    // boundary: bend the reference inside the reachable shell
     let r = &prep.reference;
     let tip = kin.world_from_tip;
     let c_w_tip = tip.rotation.to_rotation_matrix().transpose() * (w - tip.translation.vector);
@@ -185,43 +249,25 @@ pub(crate) fn need_step(
     } else {
         ReachProjection::default()
     };
-    let mut fstar = prep.fstar;
-    let mut pose_err = prep.error.pose;
-    let mut vel_ref = r.twist();
+    let mut out = FoldedReference {
+        fstar: prep.fstar,
+        pose_err: prep.error.pose,
+        vel_ref: r.twist(),
+    };
     for i in 0..3 {
-        fstar[i] += p.k_p[i] * proj.dp[i] + p.k_v[i] * proj.dv[i] + proj.da[i];
-        pose_err[i] += proj.dp[i];
-        vel_ref[i] += proj.dv[i];
+        out.fstar[i] += p.k_p[i] * proj.dp[i] + p.k_v[i] * proj.dv[i] + proj.da[i];
+        out.pose_err[i] += proj.dp[i];
+        out.vel_ref[i] += proj.dv[i];
     }
     st.folding = proj.active && proj.excess > -0.5 * p.knee;
-    // internal: the smallest h per direction that the limits allow
-    let length = prep.length;
-    let a = common.scaled_task(&(fstar - prep.jdqd), length);
-    let mut xr = vel_ref;
-    for i in 0..6 {
-        if p.k_v[i] > 0.0 {
-            xr[i] += p.k_p[i] / p.k_v[i] * pose_err[i];
-        }
-    }
-    let xr = common.scaled_task(&xr, length);
-    let m = common.map.dim();
-    let svd = &ctx.analysis.report.scaled;
+    out
+}
+
+/// `(q̇_max, τ_max, b + g, share s) => per joint: s q̇_max,j (0: none) and
+/// max(s (τ_max,j − |b_j + g_j|), 0.05 τ_max,j) (NaN: none)`, once per tick.
+fn joint_allowance(common: &TorqueCommon, st: &mut NeedState, share: f64) {
     let n = common.j_scaled.ncols();
-    let share = p.limit_share;
-    let mut h = [0.0f64; 6];
-    let mut min_ratio = 1.0f64;
-    // σ̃ of the direction with the smallest σ̃_i/h_i
-    let mut sigma_limiting = f64::INFINITY;
-    let dyn_ = &common.dynamics;
-    // directions the SVD has: min(m, n). An arm with fewer joints than task rows (a 5-joint
-    // arm on the full task) has no joint direction for the others: they get no gain, and are
-    // not a singularity (they are structural)
-    let k = m.min(svd.sigma.len()).min(svd.u.ncols()).min(svd.v.ncols());
-    let m_data = dyn_.mass_matrix.as_slice();
-    let m_col = |j: usize| &m_data[j * n..(j + 1) * n];
-    debug_assert!(dyn_.mass_matrix.nrows() == n && svd.v.nrows() == n);
-    debug_assert!(st.qd_avail.len() == n && st.tau_avail.len() == n && svd.u.nrows() == m);
-    // what each joint allows, once per tick (it does not depend on the direction)
+    debug_assert!(st.qd_avail.len() == n && st.tau_avail.len() == n);
     for j in 0..n {
         let qd_max = share * common.limits.velocity[j];
         st.qd_avail[j] = if qd_max.is_finite() && qd_max > 0.0 {
@@ -236,8 +282,36 @@ pub(crate) fn need_step(
             f64::NAN
         };
     }
+}
+
+/// Internal: `(SVD of J̃, W ẋ_r, W (F* − J̇q̇), M, joint allowances) => h_i =
+/// (σ̃_i⁴ + need_i⁴ + σ_floor⁴)^¼`, the smallest gain per direction that the limits allow.
+fn direction_gains(
+    common: &TorqueCommon,
+    st: &NeedState,
+    p: &NeedParams,
+    ctx: &StepContext<'_>,
+    xr: &Vector6<f64>,
+    a: &Vector6<f64>,
+) -> DirectionGains {
+    let m = common.map.dim();
+    let svd = &ctx.analysis.report.scaled;
+    let n = common.j_scaled.ncols();
+    let mut out = DirectionGains {
+        h: [0.0; 6],
+        // an arm with fewer joints than task rows (a 5-joint arm on the full task) has no
+        // joint direction for the others: they get no gain, and are not a singularity (they
+        // are structural)
+        k: m.min(svd.sigma.len()).min(svd.u.ncols()).min(svd.v.ncols()),
+        min_ratio: 1.0,
+        sigma_limiting: f64::INFINITY,
+    };
+    let dyn_ = &common.dynamics;
+    let m_data = dyn_.mass_matrix.as_slice();
+    let m_col = |j: usize| &m_data[j * n..(j + 1) * n];
+    debug_assert!(dyn_.mass_matrix.nrows() == n && svd.v.nrows() == n && svd.u.nrows() == m);
     let (u_data, v_data) = (svd.u.as_slice(), svd.v.as_slice());
-    for (i, hi) in h.iter_mut().enumerate().take(k) {
+    for (i, hi) in out.h.iter_mut().enumerate().take(out.k) {
         let sigma = svd.sigma[i];
         let u_col = &u_data[i * m..(i + 1) * m];
         let v_col = &v_data[i * n..(i + 1) * n];
@@ -263,13 +337,31 @@ pub(crate) fn need_step(
         }
         let f = p.sigma_floor;
         *hi = (sigma.powi(4) + need.powi(4) + f.powi(4)).sqrt().sqrt();
-        if *hi > 0.0 && sigma / *hi < min_ratio {
-            min_ratio = sigma / *hi;
-            sigma_limiting = sigma;
+        if *hi > 0.0 && sigma / *hi < out.min_ratio {
+            out.min_ratio = sigma / *hi;
+            out.sigma_limiting = sigma;
         }
     }
-    // escape from a collapsed Type-2 direction (and damping of it)
-    let mut a = a;
+    out
+}
+
+/// Escape from a collapsed Type-2 direction, and damping of it: `(fold rate c of the last
+/// direction, e along ũ_s, ṽ_sᵀ q̇, 1 − σ̃_s/h_s) => a += ũ_s h_s w (K_p s* − K_v ṡ)`.
+#[allow(clippy::too_many_arguments)]
+fn escape_push(
+    common: &TorqueCommon,
+    st: &mut NeedState,
+    p: &NeedParams,
+    ctx: &StepContext<'_>,
+    gains: &DirectionGains,
+    pose_err: &Vector6<f64>,
+    length: f64,
+    a: &mut Vector6<f64>,
+) {
+    let (k, h) = (gains.k, &gains.h);
+    let kin = ctx.kin;
+    let svd = &ctx.analysis.report.scaled;
+    let m = common.map.dim();
     let last = k.saturating_sub(1);
     let sigma_s = svd.sigma.get(last).copied().unwrap_or(0.0);
     let collapse = if k > 0 && h[last] > 0.0 {
@@ -277,47 +369,53 @@ pub(crate) fn need_step(
     } else {
         0.0
     };
-    if p.escape && collapse > 0.0 {
-        let map = common.map;
-        let c = fold_rate(
-            &kin.jacobian,
-            &kin.axis_world,
-            svd,
-            last,
-            map.rows(),
-            |i| map.weight(i, length),
-            &mut st.fold,
-        );
-        let mut e_s = 0.0;
-        for (i, &r) in map.rows().iter().enumerate() {
-            e_s += svd.u[(i, last)] * pose_err[r] * map.weight(i, length);
-        }
-        let sd: f64 = st
-            .fold
-            .v_s
-            .iter()
-            .zip(kin.qd.iter())
-            .map(|(v, q)| v * q)
-            .sum();
-        // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
-        // on the side the fold opens to
-        let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {
-            e_s.signum() * (2.0 * e_s.abs() / c.abs()).sqrt().min(p.escape_step)
-        } else {
-            0.0
-        };
-        let w = collapse * collapse;
-        let s_acc = w * (p.k_p[0] * target - p.k_v[0] * sd);
-        for row in 0..m {
-            a[row] += svd.u[(row, last)] * h[last] * s_acc;
-        }
+    if !(p.escape && collapse > 0.0) {
+        return;
     }
-    // J̃_h = Σ h_i ũ_i ṽ_iᵀ
-    // (the same products summed in the same order of i as entry by entry, on contiguous
-    // columns: J̃_h, ũ and ṽ are column-major)
+    let map = common.map;
+    let c = fold_rate(
+        &kin.jacobian,
+        &kin.axis_world,
+        svd,
+        last,
+        map.rows(),
+        |i| map.weight(i, length),
+        &mut st.fold,
+    );
+    let mut e_s = 0.0;
+    for (i, &r) in map.rows().iter().enumerate() {
+        e_s += svd.u[(i, last)] * pose_err[r] * map.weight(i, length);
+    }
+    let sd: f64 = st
+        .fold
+        .v_s
+        .iter()
+        .zip(kin.qd.iter())
+        .map(|(v, q)| v * q)
+        .sum();
+    // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
+    // on the side the fold opens to
+    let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {
+        e_s.signum() * (2.0 * e_s.abs() / c.abs()).sqrt().min(p.escape_step)
+    } else {
+        0.0
+    };
+    let w = collapse * collapse;
+    let s_acc = w * (p.k_p[0] * target - p.k_v[0] * sd);
+    for row in 0..m {
+        a[row] += svd.u[(row, last)] * h[last] * s_acc;
+    }
+}
+
+/// `(h_i, ũ_i, ṽ_i) => J̃_h = Σ h_i ũ_i ṽ_iᵀ` (the same products summed in the same order of i
+/// as entry by entry, on contiguous columns: J̃_h, ũ and ṽ are column-major).
+fn blended_jacobian(st: &mut NeedState, ctx: &StepContext<'_>, gains: &DirectionGains) {
+    let svd = &ctx.analysis.report.scaled;
+    let (m, n) = (st.j_h.nrows(), st.j_h.ncols());
+    let (u_data, v_data) = (svd.u.as_slice(), svd.v.as_slice());
     st.j_h.fill(0.0);
-    debug_assert!(st.j_h.nrows() == m && st.j_h.ncols() == n && svd.u.nrows() == m);
-    for (i, hi) in h.iter().enumerate().take(k) {
+    debug_assert!(svd.u.nrows() == m);
+    for (i, hi) in gains.h.iter().enumerate().take(gains.k) {
         let mut uh = [0.0f64; 6];
         for (o, u) in uh.iter_mut().zip(&u_data[i * m..(i + 1) * m]) {
             *o = u * hi;
@@ -325,31 +423,27 @@ pub(crate) fn need_step(
         let v_col = &v_data[i * n..(i + 1) * n];
         add_outer(st.j_h.as_mut_slice(), &uh[..m.min(6)], v_col);
     }
-    let info = solve(
-        &st.j_h,
-        m,
-        &common.dynamics.chol,
-        &common.bias,
-        &a,
-        // J̃_h has rank < m when the arm has fewer joints than task rows
-        if k == m {
-            LambdaInverse::Cholesky
-        } else {
-            LambdaInverse::Pseudo { rel_tol: 1e-10 }
-        },
-        None,
-        &mut common.ws,
-        &mut common.sol.command,
-    );
+}
+
+/// `(min σ̃_i/h_i with hysteresis, its σ̃, boundary indicator, folding) => status, φ`: a
+/// direction cut by the limits is a singularity only where its σ̃ is small; elsewhere the
+/// limits bind (torque or velocity limits, a joint held short of its stop): `saturated`.
+fn report_status(
+    common: &mut TorqueCommon,
+    st: &mut NeedState,
+    p: &NeedParams,
+    ctx: &StepContext<'_>,
+    gains: &DirectionGains,
+) {
+    let min_ratio = gains.min_ratio;
     st.collapsed = if st.collapsed {
         min_ratio < 0.6
     } else {
         min_ratio < 0.5
     };
     let near_boundary = ctx.analysis.report.classification.boundary_indicator < 2.0 * p.indicator;
-    // a direction cut by the limits is a singularity only where its σ̃ is small; elsewhere the
-    // limits bind (torque or velocity limits, a joint held short of its stop): `saturated`
-    let singular = sigma_limiting <= COLLAPSE_SPAN * ctx.analysis_params.near_singular_threshold;
+    let singular =
+        gains.sigma_limiting <= COLLAPSE_SPAN * ctx.analysis_params.near_singular_threshold;
     common.sol.status = if st.folding || (st.collapsed && singular && near_boundary) {
         Status::BoundaryFoldBack
     } else if st.collapsed && singular {
@@ -360,7 +454,6 @@ pub(crate) fn need_step(
         Status::Tracking
     };
     let d = &mut common.sol.diagnostics;
-    d.task_rank = info.rank;
     d.phi = min_ratio;
     d.filter = min_ratio;
 }

@@ -12,12 +12,12 @@ use singular_analysis::TaskSpace;
 use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
-use crate::dls_variable::damping_squared;
 use crate::error::positive;
-use crate::gains::{HasGains, OscGains};
-use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
+use crate::error::ControllerError;
 use crate::solution::{CommandKind, Solution, Status};
-use crate::ControllerError;
+use crate::torque::gains::{HasGains, OscGains};
+use crate::torque::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
+use crate::velocity::dls_variable::damping_squared;
 
 /// Parameters of `kind = "osc_dls"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -32,15 +32,15 @@ use singular_analysis::{ArmJoints, Factor, TaskSpace};
 use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
+use crate::error::ControllerError;
 use crate::error::{at_least_one, non_negative, positive, unit_interval};
-use crate::gains::{HasGains, OscGains};
-use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
-use crate::osc_type2_need::{need_step, NeedParams, NeedState};
-use crate::path::{saturated_goal_law, LinePath};
+use crate::goal::path::{saturated_goal_law, LinePath};
 use crate::potential::{alignment_potential, symmetry_breaking, PotentialWorkspace};
 use crate::solution::{CommandKind, Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::torque::gains::{HasGains, OscGains};
+use crate::torque::osc::{solve, LambdaInverse, OscParams, Prepared, TorqueCommon};
+use crate::torque::osc_type2_need::{need_step, NeedParams, NeedState};
 
 mod fold_back;
 mod internal;
@@ -183,48 +183,83 @@ impl Controller for OscType2 {
         self.common.sol.begin();
     }
 
+    /// The tick as named stages: `prepare` (task state, F*, J̇q̇) → the need law, or →
+    /// `next_mode` → the mode's torque (`normal_torque`, `boundary_torque`,
+    /// `internal_mode_torque`) → `finish` (limits, stops, diagnostics).
     fn step(&mut self, ctx: &StepContext<'_>) -> &Solution {
-        let p = self.params;
-        let (kp, kv) = p.gains.per_row();
+        let (kp, kv) = self.params.gains.per_row();
         let Some(prep) = self.common.prepare(ctx, &kp, &kv) else {
             return &self.common.sol;
         };
-        if p.variant == Type2Variant::Need {
-            let np = NeedParams {
-                k_p: kp,
-                k_v: kv,
-                indicator: p.reach_indicator,
-                knee: p.reach_knee,
-                sigma_floor: p.sigma_floor,
-                limit_share: p.limit_share,
-                escape: p.escape,
-                escape_rate: p.escape_rate,
-                escape_step: p.escape_step,
-                joints: self.joints.as_array(),
-            };
-            need_step(&mut self.common, &mut self.need, &np, ctx, &prep);
-            self.mode = match self.common.sol.status {
-                Status::BoundaryFoldBack => Type2Mode::Boundary,
-                Status::InternalCollapsed => Type2Mode::Internal,
-                _ => Type2Mode::Normal,
-            };
-            self.common.finish(&ctx.kin.qd);
-            return &self.common.sol;
+        if self.params.variant == Type2Variant::Need {
+            self.need_tick(ctx, &prep, kp, kv);
+        } else {
+            let next = self.next_mode(ctx);
+            if next == Type2Mode::Boundary && self.mode != Type2Mode::Boundary {
+                self.enter_boundary(ctx);
+            }
+            self.mode = next;
+            match self.mode {
+                Type2Mode::Normal | Type2Mode::Resuming => self.normal_torque(ctx, &prep),
+                Type2Mode::Boundary => self.boundary_torque(ctx, &prep),
+                Type2Mode::Internal => self.internal_mode_torque(ctx, &prep),
+            }
         }
-        let m = self.common.map.dim();
+        self.common.finish(&ctx.kin.qd);
+        &self.common.sol
+    }
+
+    fn solution(&self) -> &Solution {
+        &self.common.sol
+    }
+}
+
+/// The stages of [`OscType2`]'s tick (`Controller::step` calls them in order).
+impl OscType2 {
+    /// `(q, q̇, analysis, F*, J̇q̇) => τ, status` by the need law (`variant = "need"`).
+    fn need_tick(
+        &mut self,
+        ctx: &StepContext<'_>,
+        prep: &Prepared,
+        kp: Vector6<f64>,
+        kv: Vector6<f64>,
+    ) {
+        let p = &self.params;
+        let np = NeedParams {
+            k_p: kp,
+            k_v: kv,
+            indicator: p.reach_indicator,
+            knee: p.reach_knee,
+            sigma_floor: p.sigma_floor,
+            limit_share: p.limit_share,
+            escape: p.escape,
+            escape_rate: p.escape_rate,
+            escape_step: p.escape_step,
+            joints: self.joints.as_array(),
+        };
+        need_step(&mut self.common, &mut self.need, &np, ctx, prep);
+        self.mode = match self.common.sol.status {
+            Status::BoundaryFoldBack => Type2Mode::Boundary,
+            Status::InternalCollapsed => Type2Mode::Internal,
+            _ => Type2Mode::Normal,
+        };
+    }
+
+    /// `(mode, boundary indicator and its rate, σ̃_min, t) => next mode` of the paper's state
+    /// machine, boundary first, with the time-to-boundary look-ahead and the hysteresis `h`.
+    fn next_mode(&mut self, ctx: &StepContext<'_>) -> Type2Mode {
+        let p = self.params;
         let rep = &ctx.analysis.report;
         let ind = rep.classification.boundary_indicator;
         let smin = rep.sigma_min_scaled;
         let (eb, ei, h) = (p.epsilon_boundary, p.epsilon_internal, p.hysteresis);
-        // boundary test with time-to-boundary look-ahead
         let rate = match self.last_indicator {
             Some(prev) if ctx.dt > 0.0 => ((ind - prev) / ctx.dt).min(0.0),
             _ => 0.0,
         };
         self.last_indicator = Some(ind);
         let ind_test = ind + rate * p.boundary_lookahead;
-        // transitions, boundary first
-        let next = match self.mode {
+        match self.mode {
             Type2Mode::Normal => {
                 if ind_test < eb {
                     Type2Mode::Boundary
@@ -262,155 +297,161 @@ impl Controller for OscType2 {
                     Type2Mode::Internal
                 }
             }
-        };
-        if next == Type2Mode::Boundary && self.mode != Type2Mode::Boundary {
-            self.enter_boundary(ctx);
         }
-        self.mode = next;
-        let length = prep.length;
+    }
+
+    /// NORMAL and RESUMING: `(J̃, chol M, b + g, F*, J̇q̇) => τ = J̃ᵀ Λ̃ W(F* − J̇q̇) + b + g`, with F*
+    /// blended from the fold-back path law to the trajectory while resuming.
+    fn normal_torque(&mut self, ctx: &StepContext<'_>, prep: &Prepared) {
+        let p = self.params;
+        let m = self.common.map.dim();
         let tracking = prep.fstar;
-        match self.mode {
-            Type2Mode::Normal | Type2Mode::Resuming => {
-                let fstar = if self.mode == Type2Mode::Resuming {
-                    let beta = if p.resume_blend > 0.0 {
-                        ((ctx.t - self.resume_start) / p.resume_blend).clamp(0.0, 1.0)
-                    } else {
-                        1.0
-                    };
-                    let path = self.fold_back_fstar(ctx, &tracking);
-                    tracking * beta + path * (1.0 - beta)
-                } else {
-                    tracking
-                };
-                let a = self.common.scaled_task(&(fstar - prep.jdqd), length);
+        let fstar = if self.mode == Type2Mode::Resuming {
+            let beta = if p.resume_blend > 0.0 {
+                ((ctx.t - self.resume_start) / p.resume_blend).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            let path = self.fold_back_fstar(ctx, &tracking);
+            tracking * beta + path * (1.0 - beta)
+        } else {
+            tracking
+        };
+        let a = self.common.scaled_task(&(fstar - prep.jdqd), prep.length);
+        let c = &mut self.common;
+        let info = solve(
+            &c.j_scaled,
+            m,
+            &c.dynamics.chol,
+            &c.bias,
+            &a,
+            LambdaInverse::Cholesky,
+            None,
+            &mut c.ws,
+            &mut c.sol.command,
+        );
+        if self.mode == Type2Mode::Normal {
+            self.j_last.copy_from(&c.j_scaled);
+            self.have_last = true;
+        }
+        c.sol.status = if self.mode == Type2Mode::Normal {
+            Status::Tracking
+        } else {
+            Status::Resuming
+        };
+        c.sol.diagnostics.task_rank = info.rank;
+    }
+
+    /// BOUNDARY: `(fold-back path, J̃1 and Λ̃1 of the last NORMAL tick, or J̃ without its radial
+    /// row) => τ` by the saturated goal law along the path.
+    fn boundary_torque(&mut self, ctx: &StepContext<'_>, prep: &Prepared) {
+        let p = self.params;
+        let m = self.common.map.dim();
+        let fstar = self.fold_back_fstar(ctx, &prep.fstar);
+        match p.boundary_jacobian {
+            BoundaryJacobian::LastFullRank => {
+                let f = self.common.scaled_task(&fstar, prep.length);
+                let c = &mut self.common;
+                let mut y = Vector6::zeros();
+                for r in 0..m {
+                    let mut s = 0.0;
+                    for q in 0..m {
+                        s += self.lambda1[(r, q)] * f[q];
+                    }
+                    y[r] = s;
+                }
+                let n = c.sol.command.len();
+                for j in 0..n {
+                    let mut s = c.bias[j];
+                    for r in 0..m {
+                        s += self.j1[(r, j)] * y[r];
+                    }
+                    c.sol.command[j] = s;
+                }
+                c.sol.diagnostics.task_rank = m;
+            }
+            BoundaryJacobian::RadialCollapsed => {
+                let a = self.common.scaled_task(&(fstar - prep.jdqd), prep.length);
+                let k = radial_complement(
+                    ctx,
+                    self.joints,
+                    &self.common,
+                    &mut self.j_c,
+                    &a,
+                    &mut self.tau_full,
+                );
+                let mut a_c = Vector6::zeros();
+                for i in 0..k {
+                    a_c[i] = self.tau_full[i];
+                }
+                for (t, v) in self.tau0.iter_mut().zip(ctx.kin.qd.iter()) {
+                    *t = -p.null_damping * v;
+                }
                 let c = &mut self.common;
                 let info = solve(
+                    &self.j_c,
+                    k,
+                    &c.dynamics.chol,
+                    &c.bias,
+                    &a_c,
+                    LambdaInverse::Pseudo { rel_tol: 1e-8 },
+                    Some(&self.tau0),
+                    &mut c.ws,
+                    &mut c.sol.command,
+                );
+                c.sol.diagnostics.task_rank = info.rank;
+                c.sol.diagnostics.null_torque_norm = info.null_torque_norm;
+            }
+        }
+        self.common.sol.status = Status::BoundaryFoldBack;
+    }
+
+    /// INTERNAL: `(J̃, its SVD, F*, J̇q̇) => τ = J_cᵀ F_c + N_cᵀ τ_0 + b + g` on the collapsed
+    /// Jacobian, blended with the full OSC torque by σ̃_min when `blend = true`.
+    fn internal_mode_torque(&mut self, ctx: &StepContext<'_>, prep: &Prepared) {
+        let p = self.params;
+        let m = self.common.map.dim();
+        let smin = ctx.analysis.report.sigma_min_scaled;
+        let ei = p.epsilon_internal;
+        let a = self
+            .common
+            .scaled_task(&(prep.fstar - prep.jdqd), prep.length);
+        let (k, null_norm, v) = self.internal_torque(ctx, &a);
+        let mut alpha = 0.0;
+        if p.blend {
+            let lo = p.blend_low * ei;
+            let hi = ei;
+            alpha = if hi > lo {
+                ((smin - lo) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            if alpha > 0.0 {
+                self.tau_full.copy_from(&self.common.sol.command);
+                let c = &mut self.common;
+                solve(
                     &c.j_scaled,
                     m,
                     &c.dynamics.chol,
                     &c.bias,
                     &a,
-                    LambdaInverse::Cholesky,
+                    LambdaInverse::Pseudo {
+                        rel_tol: p.eigen_tolerance,
+                    },
                     None,
                     &mut c.ws,
                     &mut c.sol.command,
                 );
-                if self.mode == Type2Mode::Normal {
-                    self.j_last.copy_from(&c.j_scaled);
-                    self.have_last = true;
+                for (full, coll) in c.sol.command.iter_mut().zip(self.tau_full.iter()) {
+                    *full = alpha * *full + (1.0 - alpha) * coll;
                 }
-                c.sol.status = if self.mode == Type2Mode::Normal {
-                    Status::Tracking
-                } else {
-                    Status::Resuming
-                };
-                c.sol.diagnostics.task_rank = info.rank;
-            }
-            Type2Mode::Boundary => {
-                let fstar = self.fold_back_fstar(ctx, &tracking);
-                match p.boundary_jacobian {
-                    BoundaryJacobian::LastFullRank => {
-                        let f = self.common.scaled_task(&fstar, length);
-                        let c = &mut self.common;
-                        let mut y = Vector6::zeros();
-                        for r in 0..m {
-                            let mut s = 0.0;
-                            for q in 0..m {
-                                s += self.lambda1[(r, q)] * f[q];
-                            }
-                            y[r] = s;
-                        }
-                        let n = c.sol.command.len();
-                        for j in 0..n {
-                            let mut s = c.bias[j];
-                            for r in 0..m {
-                                s += self.j1[(r, j)] * y[r];
-                            }
-                            c.sol.command[j] = s;
-                        }
-                        c.sol.diagnostics.task_rank = m;
-                    }
-                    BoundaryJacobian::RadialCollapsed => {
-                        let a = self.common.scaled_task(&(fstar - prep.jdqd), length);
-                        let k = radial_complement(
-                            ctx,
-                            self.joints,
-                            &self.common,
-                            &mut self.j_c,
-                            &a,
-                            &mut self.tau_full,
-                        );
-                        let mut a_c = Vector6::zeros();
-                        for i in 0..k {
-                            a_c[i] = self.tau_full[i];
-                        }
-                        for (t, v) in self.tau0.iter_mut().zip(ctx.kin.qd.iter()) {
-                            *t = -p.null_damping * v;
-                        }
-                        let c = &mut self.common;
-                        let info = solve(
-                            &self.j_c,
-                            k,
-                            &c.dynamics.chol,
-                            &c.bias,
-                            &a_c,
-                            LambdaInverse::Pseudo { rel_tol: 1e-8 },
-                            Some(&self.tau0),
-                            &mut c.ws,
-                            &mut c.sol.command,
-                        );
-                        c.sol.diagnostics.task_rank = info.rank;
-                        c.sol.diagnostics.null_torque_norm = info.null_torque_norm;
-                    }
-                }
-                self.common.sol.status = Status::BoundaryFoldBack;
-            }
-            Type2Mode::Internal => {
-                let a = self.common.scaled_task(&(tracking - prep.jdqd), length);
-                let (k, null_norm, v) = self.internal_torque(ctx, &a);
-                let mut alpha = 0.0;
-                if p.blend {
-                    let lo = p.blend_low * ei;
-                    let hi = ei;
-                    alpha = if hi > lo {
-                        ((smin - lo) / (hi - lo)).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    if alpha > 0.0 {
-                        self.tau_full.copy_from(&self.common.sol.command);
-                        let c = &mut self.common;
-                        solve(
-                            &c.j_scaled,
-                            m,
-                            &c.dynamics.chol,
-                            &c.bias,
-                            &a,
-                            LambdaInverse::Pseudo {
-                                rel_tol: p.eigen_tolerance,
-                            },
-                            None,
-                            &mut c.ws,
-                            &mut c.sol.command,
-                        );
-                        for (full, coll) in c.sol.command.iter_mut().zip(self.tau_full.iter()) {
-                            *full = alpha * *full + (1.0 - alpha) * coll;
-                        }
-                    }
-                }
-                let d = &mut self.common.sol.diagnostics;
-                d.task_rank = k;
-                d.null_torque_norm = null_norm;
-                d.potential = v;
-                d.phi = alpha;
-                self.common.sol.status = Status::InternalCollapsed;
             }
         }
-        self.common.finish(&ctx.kin.qd);
-        &self.common.sol
-    }
-
-    fn solution(&self) -> &Solution {
-        &self.common.sol
+        let d = &mut self.common.sol.diagnostics;
+        d.task_rank = k;
+        d.null_torque_norm = null_norm;
+        d.potential = v;
+        d.phi = alpha;
+        self.common.sol.status = Status::InternalCollapsed;
     }
 }

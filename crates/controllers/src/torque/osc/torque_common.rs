@@ -2,7 +2,7 @@
 //! task Jacobians, the OSC workspace, the joint-velocity barrier, limits and the solution.
 
 use super::*;
-use crate::joint_stops::JointStops;
+use crate::limits::joint_stops::JointStops;
 
 /// Gain of the joint-velocity barrier of the torque controllers (N·m·s/rad). [STAND-IN]
 pub const VELOCITY_GUARD_GAIN: f64 = 2.0;

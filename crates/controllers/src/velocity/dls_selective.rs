@@ -9,13 +9,13 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use singular_analysis::Svd;
 
-use crate::dls_variable::damping_squared;
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
 use crate::linalg::svd_apply;
-use crate::resolved_rate::{VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::dls_variable::damping_squared;
+use crate::velocity::resolved_rate::{VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "dls_selective"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

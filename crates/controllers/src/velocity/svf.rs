@@ -9,12 +9,12 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use singular_analysis::Svd;
 
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
 use crate::linalg::svd_apply;
-use crate::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 use crate::solution::Solution;
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "svf"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

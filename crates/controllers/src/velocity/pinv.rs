@@ -8,11 +8,11 @@ use serde::{Deserialize, Serialize};
 use singular_analysis::Svd;
 
 use crate::error::non_negative;
+use crate::error::ControllerError;
 use crate::linalg::svd_apply;
-use crate::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 use crate::solution::{Solution, Status};
 use crate::task::TaskSelection;
-use crate::ControllerError;
+use crate::velocity::resolved_rate::{region_status, VelocityInput, VelocityMethod};
 
 /// Parameters of `kind = "pinv"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -1,6 +1,6 @@
 //! Type-I baseline of the type-II paper (IJARS 2019): OSC on the singular-value-filtered Jacobian (theory §9).
 //!
-//! `J̃_f = Ũ h(Σ̃) Ṽᵀ` (h of [`crate::svf_filter`], so every singular value is ≥ σ0) replaces
+//! `J̃_f = Ũ h(Σ̃) Ṽᵀ` (h of [`crate::velocity::svf::filter`], so every singular value is ≥ σ0) replaces
 //! J̃ in the OSC law, i.e. OSC of the "filtered arm": `Λ̃_f = (J̃_f M⁻¹ J̃_fᵀ)⁻¹` (Cholesky;
 //! well conditioned by construction) and `τ = J̃_fᵀ Λ̃_f W(F* − J̇q̇) + b + g`. The resulting task
 //! acceleration of the real arm is exactly `J̃ M⁻¹ J̃_fᵀ Λ̃_f F̃* = Ũ diag(σ̃_i/h(σ̃_i)) Ũᵀ F̃*`,
@@ -18,12 +18,12 @@ use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::positive;
-use crate::gains::{HasGains, OscGains};
-use crate::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
-use crate::resolved_rate::region_status;
+use crate::error::ControllerError;
 use crate::solution::{CommandKind, Solution};
-use crate::svf::filter;
-use crate::ControllerError;
+use crate::torque::gains::{HasGains, OscGains};
+use crate::torque::osc::{solve, LambdaInverse, OscParams, TorqueCommon};
+use crate::velocity::resolved_rate::region_status;
+use crate::velocity::svf::filter;
 
 /// Parameters of `kind = "osc_svf"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -82,7 +82,7 @@ impl OscSvfParams {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ControllerError> {
-        crate::svf::SvfParams {
+        crate::velocity::svf::SvfParams {
             nu: self.nu,
             sigma0: self.sigma0,
             ..Default::default()

@@ -9,7 +9,7 @@ use serde::de::{Error as _, IgnoredAny};
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::error::non_negative;
-use crate::ControllerError;
+use crate::error::ControllerError;
 
 /// Task-space PD gains: `F* = ẍ_d + K_v (ẋ_d − ẋ) + K_p e`, linear rows first.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

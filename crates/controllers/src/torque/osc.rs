@@ -10,7 +10,7 @@
 //! **Λ is never formed by inverting Λ⁻¹ near a singularity**: M⁻¹Jᵀ is solved with the
 //! Cholesky factor of M, Λ⁻¹ is decomposed `Q diag(e) Qᵀ` (Jacobi, m ≤ 6), and Λ is built as
 //! `Q diag(f(e)) Qᵀ` with `f = 1/e` above a relative floor (pseudo-inverse), `e/(e² + λ²)`
-//! (DLS, [`crate::OscDls`]), or by Cholesky only where Λ⁻¹ is known to be well conditioned
+//! (DLS, [`crate::torque::osc_dls::OscDls`]), or by Cholesky only where Λ⁻¹ is known to be well conditioned
 //! (filtered or collapsed tasks).
 //!
 //! Everything works in the scaled task metric of the analysis (`J̃ = W J`, `F̃* = W F*`); Λ̃ is
@@ -24,15 +24,15 @@ use singular_model::RobotModel;
 use singular_kinematics::DynamicsData;
 
 use crate::controller::{Controller, StepContext};
+use crate::error::ControllerError;
 use crate::error::{non_negative, positive};
-use crate::gains::{HasGains, OscGains};
+use crate::goal::trajectory::Reference;
 use crate::limits::{all_finite, clip_to_limits, JointLimitSet};
 use crate::linalg::{cholesky, cholesky_solve, minv_jt, mul_j_x, sym_eigen, MAX_TASK};
-use crate::resolved_rate::analysis_matches;
 use crate::solution::{CommandKind, Solution, Status};
 use crate::task::{tip_state, TaskMap, TaskSelection, TrackingError};
-use crate::trajectory::Reference;
-use crate::ControllerError;
+use crate::torque::gains::{HasGains, OscGains};
+use crate::velocity::resolved_rate::analysis_matches;
 
 mod solve6;
 mod torque_common;
@@ -404,7 +404,7 @@ impl Controller for Osc {
             &mut c.ws,
             &mut c.sol.command,
         );
-        c.sol.status = crate::resolved_rate::region_status(&ctx.analysis.report);
+        c.sol.status = crate::velocity::resolved_rate::region_status(&ctx.analysis.report);
         c.sol.diagnostics.task_rank = info.rank;
         c.sol.diagnostics.null_torque_norm = info.null_torque_norm;
         c.sol.diagnostics.filter = info.e_min;
