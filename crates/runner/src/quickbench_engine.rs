@@ -179,7 +179,7 @@ fn lowest_moving_collider(env: &RapierEnv) -> Option<f64> {
         .iter()
         .filter_map(|(h, _)| world.colliders.get(*h))
         .filter(|c| c.parent() != Some(arm.root_body()))
-        .map(|c| c.compute_aabb().mins.z)
+        .map(|c| f64::from(c.compute_aabb().mins.z))
         .filter(|z| z.is_finite())
         .reduce(f64::min)
 }
