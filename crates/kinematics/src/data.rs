@@ -10,6 +10,8 @@ use crate::spatial::{Inertia, Motion};
 pub(crate) struct Compiled {
     pub tree_rot: Vec<Matrix3<f64>>,
     pub tree_pos: Vec<Vector3<f64>>,
+    /// Whether `tree_rot[i]` is exactly the identity (then FK skips the product).
+    pub tree_rot_identity: Vec<bool>,
     pub axis: Vec<Vector3<f64>>,
     pub rotational: Vec<bool>,
     /// 0, 1, 2 when the axis is exactly x, y or z (cheap rotation), 3 otherwise.
@@ -35,6 +37,13 @@ impl Compiled {
             tree_pos: j
                 .iter()
                 .map(|j| j.parent_from_joint.translation.vector)
+                .collect(),
+            tree_rot_identity: j
+                .iter()
+                .map(|j| {
+                    *j.parent_from_joint.rotation.to_rotation_matrix().matrix()
+                        == Matrix3::identity()
+                })
                 .collect(),
             axis: j.iter().map(|j| j.axis.into_inner()).collect(),
             rotational: j.iter().map(|j| j.kind.is_rotational()).collect(),

@@ -100,8 +100,17 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
         let qi = q[i];
         kin.q[i] = qi;
         let joint_pos = pos + rot * c.tree_pos[i];
-        let joint_rot = rot * c.tree_rot[i];
-        let axis = joint_rot * c.axis[i];
+        // an identity joint origin leaves the rotation as it is, and a coordinate axis is a
+        // column of it (the products would add only zeros)
+        let joint_rot = if c.tree_rot_identity[i] {
+            rot
+        } else {
+            rot * c.tree_rot[i]
+        };
+        let axis = match c.axis_kind[i] {
+            k @ 0..=2 => joint_rot.column(k as usize).into_owned(),
+            _ => joint_rot * c.axis[i],
+        };
         if c.rotational[i] {
             rot = rotate_about(&joint_rot, c.axis_kind[i], &c.axis[i], qi);
             pos = joint_pos;

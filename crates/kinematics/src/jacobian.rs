@@ -24,24 +24,21 @@ fn fill_point_jacobian(
 ) {
     let n = model.dof();
     debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
-    for i in 0..n {
-        let moves = body.is_some_and(|b| i <= b);
-        let z = kin.axis_world[i];
-        let (lin, ang) = if !moves {
-            (Vector3::zeros(), Vector3::zeros())
-        } else if kin.c.rotational[i] {
-            (z.cross(&(p - kin.body_pos[i])), z)
+    // the columns past the body do not move it; the others by joint kind
+    let moving = body.map_or(0, |b| b + 1).min(n);
+    let (axes, origins, rotational) = (&kin.axis_world, &kin.body_pos, &kin.c.rotational);
+    let jd = kin.jacobian.as_mut_slice();
+    let (moved, still) = jd.split_at_mut(6 * moving);
+    for (i, col) in moved.chunks_exact_mut(6).enumerate() {
+        let z = axes[i];
+        if rotational[i] {
+            let lin = z.cross(&(p - origins[i]));
+            col.copy_from_slice(&[lin.x, lin.y, lin.z, z.x, z.y, z.z]);
         } else {
-            (z, Vector3::zeros())
-        };
-        let mut col = kin.jacobian.column_mut(i);
-        col[0] = lin.x;
-        col[1] = lin.y;
-        col[2] = lin.z;
-        col[3] = ang.x;
-        col[4] = ang.y;
-        col[5] = ang.z;
+            col.copy_from_slice(&[z.x, z.y, z.z, 0.0, 0.0, 0.0]);
+        }
     }
+    still.fill(0.0);
 }
 
 /// `(body_pos, axis_world) => out`: the geometric Jacobian (world frame, linear first) of a
