@@ -33,8 +33,9 @@ PAIRS = [
     ("mass_matrix", "mass_matrix|mass_matrix_local", "M, CRBA (Pinocchio C++)", 0.5),
     ("rnea", "rnea", "RNEA (Pinocchio C++)", 0.5),
     ("svd_damped_step", "svd_damped_step", "FK + J + SVD-damped step (Pinocchio + JacobiSVD)", None),
-    ("rapier_step_free", "mj_step_free", "physics step, free (MuJoCo mj_step)", None),
-    ("rapier_step_contact", "mj_step_contact", "physics step, resting contact (MuJoCo mj_step)", None),
+    ("rapier_step_free", "mj_step_free", "physics step, free (MuJoCo mj_step)", 3.6),
+    ("rapier_step_contact", "mj_step_contact", "physics step, resting contact (MuJoCo mj_step)", 3.0),
+    ("ideal_step (RK4)", "mj_step_rk4", "ideal engine RK4 step (MuJoCo RK4, constraints off)", 1.5),
 ]
 
 

@@ -1,7 +1,8 @@
 // Peers in C++, built by bench/peers.py with g++ from the pip packages (`pin`, `cmeel-eigen`,
 // `mujoco`): Pinocchio's C++ API on robots/ntu_arm/ntu_arm.urdf (FK + frame Jacobian, CRBA,
 // RNEA, an SVD-damped velocity step with Eigen's JacobiSVD) and MuJoCo's mj_step on the same arm
-// (free, and resting on a table). Prints one JSON object of median nanoseconds per call.
+// (free, resting on a table, and with the RK4 integrator and no constraints, the ideal engine's
+// model). Prints one JSON object of median nanoseconds per call.
 //
 // usage: peers_cpp <urdf> <mjcf free> <mjcf with table> [seconds per stage]
 //
@@ -50,6 +51,14 @@ template <class F> double median_ns(double seconds, F &&f) {
   }
   std::sort(per.begin(), per.end());
   return per[per.size() / 2];
+}
+
+// The arm at rest at q0 (the release pose of `rapier_step_free`), its derived quantities computed.
+static void release(const mjModel *m, mjData *d) {
+  const double q0[6] = {0.3, -0.5, 0.4, -1.0, -0.7, 0.6};
+  mj_resetData(m, d);
+  for (int i = 0; i < 6 && i < m->nq; ++i) d->qpos[i] = q0[i];
+  mj_forward(m, d);
 }
 
 int main(int argc, char **argv) {
@@ -155,12 +164,7 @@ int main(int argc, char **argv) {
     }
     m->opt.timestep = 1e-3;
     mjData *d = mj_makeData(m);
-    const double q0[6] = {0.3, -0.5, 0.4, -1.0, -0.7, 0.6};
-    auto reset = [&] {
-      mj_resetData(m, d);
-      for (int i = 0; i < 6 && i < m->nq; ++i) d->qpos[i] = q0[i];
-      mj_forward(m, d);
-    };
+    auto reset = [&] { release(m, d); };
     reset();
     int ncon = 0;
     double t;
@@ -181,6 +185,28 @@ int main(int argc, char **argv) {
     std::printf(" \"%s\": %.1f,\n \"%s_ncon\": %d,\n", names[k], t, names[k], ncon);
     mj_deleteData(d);
     mj_deleteModel(m);
+  }
+  // RK4 on the free arm with every constraint off (joint limits, contacts): the model the
+  // ideal engine integrates (RK4, 1 ms, no stops), released at q0, restarted every 200 steps
+  {
+    mjModel *m = mj_loadXML(paths[0], nullptr, err, sizeof err);
+    if (!m) {
+      std::printf(" \"mj_step_rk4_error\": \"%s\",\n", err);
+    } else {
+      m->opt.timestep = 1e-3;
+      m->opt.integrator = mjINT_RK4;
+      m->opt.disableflags |= mjDSBL_CONSTRAINT;
+      mjData *d = mj_makeData(m);
+      release(m, d);
+      long n = 0;
+      double t = median_ns(seconds, [&] {
+        if (++n % 200 == 0) release(m, d);
+        mj_step(m, d);
+      });
+      std::printf(" \"mj_step_rk4\": %.1f,\n", t);
+      mj_deleteData(d);
+      mj_deleteModel(m);
+    }
   }
   std::printf(" \"mujoco_version\": \"%s\"\n}\n", mj_versionString());
   return 0;

@@ -26,7 +26,7 @@ pub use disk::{available_bytes, bytes_per_sample, check_recording_fits};
 pub use expect::check_expectations;
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
 pub use observe::{collect_arm_contacts, RecordingSampler, StepView};
-pub use quickbench::{quick_bench, BenchLine, BenchSkip, QuickBench};
+pub use quickbench::{quick_bench, quick_bench_rounds, BenchLine, BenchSkip, QuickBench};
 pub use report::{write_report, ReportRun};
 pub use run::{
     build_stack, check_buildable, exit_errors, obstacles_urdf, prepare, recording_path, run_one,

@@ -76,6 +76,9 @@ pub struct BenchLine {
     pub median_ns: f64,
     /// Calls measured.
     pub iterations: u64,
+    /// The median of each round, in the order the rounds ran (one entry for a single run; see
+    /// [`quick_bench_rounds`]); `median_ns` is the smallest of them.
+    pub round_medians_ns: Vec<f64>,
 }
 
 pub(crate) fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine {
@@ -102,11 +105,50 @@ pub(crate) fn time(stage: &str, budget_s: f64, mut f: impl FnMut()) -> BenchLine
         })
         .collect();
     per.sort_by(|a, b| a.total_cmp(b));
+    let median_ns = per[per.len() / 2];
     BenchLine {
         stage: stage.to_string(),
-        median_ns: per[per.len() / 2],
+        median_ns,
         iterations: batch * batches as u64,
+        round_medians_ns: vec![median_ns],
     }
+}
+
+/// [`quick_bench`] `rounds` times in a row, so that every stage is measured once per round and
+/// the stages alternate over the rounds; each stage keeps its smallest median (`median_ns`), the
+/// median of every round (`round_medians_ns`) and the calls of all rounds (`iterations`). A
+/// machine whose speed drifts within minutes then slows every stage in some round, not one stage
+/// in all of them. A stage skipped in any round is listed as skipped (with the first reason)
+/// and not as measured. `rounds` of 0 counts as 1.
+pub fn quick_bench_rounds(
+    urdf: &UrdfSource,
+    model: &RobotModel,
+    budget_s: f64,
+    rounds: usize,
+) -> Result<QuickBench, RunnerError> {
+    let mut best = quick_bench(urdf, model, budget_s)?;
+    for _ in 1..rounds {
+        let next = quick_bench(urdf, model, budget_s)?;
+        for line in next.stages {
+            match best.stages.iter_mut().find(|b| b.stage == line.stage) {
+                Some(b) => {
+                    b.median_ns = b.median_ns.min(line.median_ns);
+                    b.iterations += line.iterations;
+                    b.round_medians_ns.extend(line.round_medians_ns);
+                }
+                None => best.stages.push(line),
+            }
+        }
+        for skip in next.skipped {
+            if !best.skipped.iter().any(|s| s.stage == skip.stage) {
+                best.skipped.push(skip);
+            }
+        }
+    }
+    let skipped = &best.skipped;
+    best.stages
+        .retain(|l| !skipped.iter().any(|s| s.stage == l.stage));
+    Ok(best)
 }
 
 /// Measures every stage on `urdf` (the NTU arm in the CLI), `budget_s` per stage. A stage

@@ -113,10 +113,12 @@ pub(crate) fn record_sample(
         })
         .collect();
     per.sort_by(|a, b| a.total_cmp(b));
+    let median_ns = per[per.len() / 2];
     out.push(BenchLine {
         stage: "record_sample".to_owned(),
-        median_ns: per[per.len() / 2],
+        median_ns,
         iterations: (batches * PACED_BATCH) as u64,
+        round_medians_ns: vec![median_ns],
     });
     out.push(time("record_sample_back_to_back", budget_s, one));
     rec.finish()?;

@@ -22,8 +22,13 @@ pub struct BenchArgs {
     /// Seconds per stage, more than 0 and at most 10.
     #[arg(long, default_value_t = 0.15)]
     seconds: f64,
-    /// Print JSON: `{"robot", "dof", "stages": [{"stage", "median_ns", "iterations"}],
-    /// "skipped": [{"stage", "reason"}]}`.
+    /// Rounds, from 1 to 100: the whole bench runs this many times in a row and each stage
+    /// keeps its smallest median, so that a machine whose speed drifts slows every stage in
+    /// some round rather than one stage in all of them.
+    #[arg(long, default_value_t = 1)]
+    rounds: usize,
+    /// Print JSON: `{"robot", "dof", "rounds", "stages": [{"stage", "median_ns", "iterations",
+    /// "round_medians_ns"}], "skipped": [{"stage", "reason"}]}`.
     #[arg(long)]
     json: bool,
 }
@@ -36,23 +41,27 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
             args.seconds
         );
     }
+    if !(1..=100).contains(&args.rounds) {
+        bail!("--rounds: {} is not a number of rounds in 1..=100", args.rounds);
+    }
     let (mut urdf, model) = args.flags.load_source(&args.robot, args.tip.clone())?;
     // the engine stages build the arm in rapier: resolve its collision meshes first, so that a
     // missing one is named here
     args.flags.check_meshes(&mut urdf)?;
-    let bench = singular_runner::quick_bench(&urdf, &model, args.seconds)?;
+    let bench = singular_runner::quick_bench_rounds(&urdf, &model, args.seconds, args.rounds)?;
     if args.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "robot": model.name(),
                 "dof": model.dof(),
+                "rounds": args.rounds,
                 "stages": bench.stages,
                 "skipped": bench.skipped,
             }))?
         );
     } else {
-        println!("per-stage cost on this machine ({}, {} dof; median of batches; `cargo bench` for criterion):", model.name(), model.dof());
+        println!("per-stage cost on this machine ({}, {} dof; median of batches, the smallest of {} round(s); `cargo bench` for criterion):", model.name(), model.dof(), args.rounds);
         for l in &bench.stages {
             println!("  {:<40} {:>10.1} ns", l.stage, l.median_ns);
         }

@@ -1,7 +1,8 @@
 //! Pins `singular bench --json`: its shape and the stage names other tools read, on the NTU arm
 //! and on published arms loaded with `--tip` and `--package-path` (the Panda's contact stage on
 //! the table put under its lowest link); stages an arm cannot set up listed with a reason instead
-//! of failing the bench; bad `--seconds` and a branching URDF without `--tip` as one-line errors.
+//! of failing the bench; `--rounds` keeping each stage's smallest median of its rounds; bad
+//! `--seconds` and a branching URDF without `--tip` as one-line errors, bad `--rounds` refused.
 
 use std::process::{Command, Output};
 
@@ -28,6 +29,8 @@ fn bench_json(extra: &[&str]) -> (Value, Vec<String>, Vec<String>) {
     let v: Value = serde_json::from_slice(&o.stdout).expect("bench --json prints JSON");
     assert!(v["robot"].is_string(), "{v}");
     assert!(v["dof"].as_u64().is_some_and(|n| n > 0), "{v}");
+    let rounds = v["rounds"].as_u64().expect("rounds") as usize;
+    assert!(rounds >= 1, "{v}");
     let mut measured = Vec::new();
     for s in v["stages"].as_array().expect("stages") {
         let name = s["stage"].as_str().expect("stage name").to_owned();
@@ -35,6 +38,19 @@ fn bench_json(extra: &[&str]) -> (Value, Vec<String>, Vec<String>) {
         assert!(ns.is_finite() && ns > 0.0, "{name}: median {ns}");
         assert!(
             s["iterations"].as_u64().is_some_and(|k| k > 0),
+            "{name}: {s}"
+        );
+        // one median per round, the smallest of them reported
+        let per_round: Vec<f64> = s["round_medians_ns"]
+            .as_array()
+            .expect("round_medians_ns")
+            .iter()
+            .map(|x| x.as_f64().expect("a round's median"))
+            .collect();
+        assert_eq!(per_round.len(), rounds, "{name}: {s}");
+        assert_eq!(
+            per_round.iter().copied().fold(f64::INFINITY, f64::min),
+            ns,
             "{name}: {s}"
         );
         measured.push(name);
@@ -84,6 +100,31 @@ fn ntu_arm_has_every_stage_the_tools_read() {
         "{measured:?}"
     );
     assert!(skipped.is_empty(), "the NTU arm skips {skipped:?}");
+}
+
+#[test]
+fn rounds_keep_every_stage_and_its_smallest_median() {
+    let (one, single, _) = bench_json(&[]);
+    assert_eq!(one["rounds"], 1);
+    let (v, measured, skipped) = bench_json(&["--rounds", "2"]);
+    assert_eq!(v["rounds"], 2);
+    assert_eq!(measured, single, "the same stages in the same order");
+    assert!(skipped.is_empty(), "{skipped:?}");
+    for b in v["stages"].as_array().unwrap() {
+        let per_round = b["round_medians_ns"].as_array().unwrap();
+        assert!(per_round.iter().all(|x| x.as_f64().unwrap() > 0.0), "{b}");
+    }
+}
+
+#[test]
+fn bad_rounds_are_refused_with_the_flag_named() {
+    for bad in ["0", "101", "-1", "two"] {
+        let o = run(&["bench", "--json", &format!("--rounds={bad}")]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_ne!(o.status.code(), Some(0), "--rounds {bad}: {err}");
+        assert!(err.contains("--rounds"), "--rounds {bad}: {err}");
+        assert!(o.stdout.is_empty(), "--rounds {bad}: {:?}", o.stdout);
+    }
 }
 
 #[test]
