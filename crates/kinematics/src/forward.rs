@@ -1,7 +1,8 @@
 //! Forward kinematics: `(q) => (world_from_body, axis_world, world_from_tip)`.
 
 use nalgebra::{
-    DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+    ArrayStorage, DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion,
+    Vector3,
 };
 use singular_model::{LinkId, RobotModel};
 
@@ -26,22 +27,47 @@ pub(crate) fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     )
 }
 
+/// A 3 × 3 matrix as its columns (nalgebra's storage order): `m[c][r]`.
+type Cols = [[f64; 3]; 3];
+
+/// `a · b`, each entry summed as nalgebra's product sums it (`(a_r0 b_0c + a_r1 b_1c) + a_r2
+/// b_2c`, one rounding per operation), so the same bits, without its per-column dispatch.
+#[inline(always)]
+fn mul_mat(a: &Cols, b: &Cols) -> Cols {
+    let mut m = [[0.0; 3]; 3];
+    for (mc, bc) in m.iter_mut().zip(b) {
+        *mc = mul_vec(a, bc);
+    }
+    m
+}
+
+/// `a · v`, summed as nalgebra's product sums it.
+#[inline(always)]
+fn mul_vec(a: &Cols, v: &[f64; 3]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (r, o) in out.iter_mut().enumerate() {
+        *o = a[0][r] * v[0] + a[1][r] * v[1] + a[2][r] * v[2];
+    }
+    out
+}
+
 /// `r · Rot(axis, angle)`, with the column-mixing shortcut for the coordinate axes.
 #[inline]
-fn rotate_about(r: &Matrix3<f64>, kind: u8, axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+fn rotate_about(r: &Cols, kind: u8, axis: &Vector3<f64>, angle: f64) -> Cols {
     let (a, b) = match kind {
         0 => (1, 2),
         1 => (2, 0),
         2 => (0, 1),
-        _ => return r * axis_angle(axis, angle),
+        _ => return mul_mat(r, &axis_angle(axis, angle).data.0),
     };
     // rotating about e_k mixes the other two columns: (c_a, c_b) -> (c c_a + s c_b, -s c_a + c c_b)
     let (s, c) = angle.sin_cos();
     let mut out = *r;
-    let ca = r.column(a).into_owned();
-    let cb = r.column(b).into_owned();
-    out.set_column(a, &(ca * c + cb * s));
-    out.set_column(b, &(cb * c - ca * s));
+    let (ca, cb) = (r[a], r[b]);
+    for k in 0..3 {
+        out[a][k] = ca[k] * c + cb[k] * s;
+        out[b][k] = cb[k] * c - ca[k] * s;
+    }
     out
 }
 
@@ -90,37 +116,43 @@ pub fn body_poses_upto(
     chain_poses(kin, q, last + 1);
 }
 
-/// The position stage of joints and bodies `0..count` (shapes checked by the callers).
+/// The position stage of joints and bodies `0..count` (shapes checked by the callers). The
+/// same operations as nalgebra's products on `Matrix3`/`Vector3`, on plain column arrays.
 #[inline]
 fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
     let c = &kin.c;
-    let mut rot = Matrix3::identity();
-    let mut pos = Vector3::zeros();
+    let mut rot: Cols = Matrix3::identity().data.0;
+    let mut pos = [0.0; 3];
     for i in 0..count {
         let qi = q[i];
         kin.q[i] = qi;
-        let joint_pos = pos + rot * c.tree_pos[i];
+        let rp = mul_vec(&rot, &c.tree_pos[i].data.0[0]);
+        let joint_pos = [pos[0] + rp[0], pos[1] + rp[1], pos[2] + rp[2]];
         // an identity joint origin leaves the rotation as it is, and a coordinate axis is a
         // column of it (the products would add only zeros)
         let joint_rot = if c.tree_rot_identity[i] {
             rot
         } else {
-            rot * c.tree_rot[i]
+            mul_mat(&rot, &c.tree_rot[i].data.0)
         };
         let axis = match c.axis_kind[i] {
-            k @ 0..=2 => joint_rot.column(k as usize).into_owned(),
-            _ => joint_rot * c.axis[i],
+            k @ 0..=2 => joint_rot[k as usize],
+            _ => mul_vec(&joint_rot, &c.axis[i].data.0[0]),
         };
         if c.rotational[i] {
             rot = rotate_about(&joint_rot, c.axis_kind[i], &c.axis[i], qi);
             pos = joint_pos;
         } else {
             rot = joint_rot;
-            pos = joint_pos + axis * qi;
+            pos = [
+                joint_pos[0] + axis[0] * qi,
+                joint_pos[1] + axis[1] * qi,
+                joint_pos[2] + axis[2] * qi,
+            ];
         }
-        kin.body_rot[i] = rot;
-        kin.body_pos[i] = pos;
-        kin.axis_world[i] = axis;
+        kin.body_rot[i] = Matrix3::from_data(ArrayStorage(rot));
+        kin.body_pos[i] = Vector3::from(pos);
+        kin.axis_world[i] = Vector3::from(axis);
     }
 }
 
