@@ -14,9 +14,11 @@ Usage:
 Writes bench/peers.json. Needs g++ and cargo on PATH.
 """
 import argparse
+import datetime
 import hashlib
 import json
 import os
+import platform
 import site
 import subprocess
 import sys
@@ -112,6 +114,18 @@ def peers(exe, free, table, seconds):
     return json.loads(out)
 
 
+def machine():
+    """The CPU model, as `lscpu` names it (`model name` of /proc/cpuinfo)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
 def keep_min(acc, new):
     for k, v in new.items():
         if isinstance(v, (int, float)) and not isinstance(v, bool):
@@ -133,12 +147,12 @@ def main():
     free, table, mj_version = write_mjcf()
     if not a.no_build:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "singular"], check=True, cwd=ROOT)
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     o, p = {}, {}
     for r in range(a.rounds):
         print(f"round {r + 1}/{a.rounds} ...", file=sys.stderr)
         keep_min(o, ours(a.seconds))
         keep_min(p, peers(exe, free, table, a.seconds))
-    load = os.getloadavg()
     rows = []
     print(f"\n{'stage':52s} {'ours [ns]':>10s} {'peer [ns]':>10s} {'ours/peer':>10s} {'target':>7s}")
     for ok, pk, what, target in PAIRS:
@@ -153,10 +167,11 @@ def main():
         ts = f"≤{target}" if target else ""
         print(f"{what:52s} {fmt(ov)} {fmt(pv)} {rs} {ts:>7s} {verdict}")
     print(f"\nPinocchio {p.get('pinocchio_version')}, Eigen {p.get('eigen_version')}, MuJoCo {mj_version}; "
-          f"smallest median of {a.rounds} rounds; load average {load[0]:.1f}")
+          f"smallest median of {a.rounds} rounds; {machine()}, {when}")
     with open(a.out, "w") as f:
         json.dump({"rows": rows, "ours_ns": o, "peers_ns": p, "rounds": a.rounds,
-                   "seconds_per_stage": a.seconds, "loadavg": load}, f, indent=1)
+                   "seconds_per_stage": a.seconds, "machine": machine(), "date": when,
+                   "mujoco_version": mj_version}, f, indent=1)
     return 0
 
 
