@@ -3,6 +3,8 @@
 # - compare_boundary.png: the README's demo comparison plot (`singular compare --plots`);
 # - rerun_view.png: the demo's osc_type2 run in the Rerun web viewer with the shipped blueprint,
 #   rendered in headless Chromium by the browser test (SINGULAR_BLESS_IMAGES=1 copies it here);
+# - rerun_ur5.png: the published UR5 table press (osc_type2) drawn from its embedded meshes, by
+#   the same test;
 # - foxglove_view.png: the same run in Lichtblick (the open-source continuation of Foxglove
 #   Studio) with crates/record/foxglove/singular_layout.json, at t = 1.0 s, in headless Chromium.
 #   Only when FOXGLOVE_WEB_DIR names a built Lichtblick web bundle (its `web/.webpack` after

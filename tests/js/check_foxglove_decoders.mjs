@@ -1,7 +1,12 @@
 // Reads every message of a singular recording with Foxglove's own decoding stack and checks the
 // values against the run's JSON summary (run by tests/tests/foxglove_decoders.rs).
 //
-// usage: node check_foxglove_decoders.mjs RUN.mcap SUMMARY.json
+// usage: node check_foxglove_decoders.mjs RUN.mcap SUMMARY.json [--meshes visual|all]
+//
+// With --meshes, the recording must also carry the embedded meshes (/robot_meshes/visual, and
+// /robot_meshes/collision for `all`): one SceneUpdate at t = 0 whose entities are frame-locked
+// to URDF links and whose models are binary STL (model/stl) of the size their triangle count
+// gives, one per <visual> (or <collision>) mesh of the URDF.
 //
 // - @mcap/core McapIndexedReader with @mcap/support's zstd handler: the file structure;
 // - ros2msg / cdr: @foxglove/rosmsg parse + @foxglove/rosmsg2-serialization MessageReader;
@@ -16,7 +21,8 @@ import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import protobuf from "protobufjs";
 import descriptor from "protobufjs/ext/descriptor/index.js";
 
-const [mcapPath, summaryPath] = process.argv.slice(2);
+const [mcapPath, summaryPath, meshFlag, meshArg] = process.argv.slice(2);
+const meshes = meshFlag === "--meshes" ? meshArg : null;
 const summary = JSON.parse(await readFile(summaryPath, "utf8"));
 const bytes = await readFile(mcapPath);
 
@@ -153,5 +159,35 @@ check(arrowsMatch && markers[0].msg.entities[0].frameId === worldFrame, `one Sce
 // Mode changes: every one in the summary is a /log line.
 const logs = (byTopic["/log"] ?? []).map((s) => s.msg.message);
 check(logs.length >= summary.mode_changes.length, `/log has ${logs.length} lines for ${summary.mode_changes.length} mode changes`);
+
+// The embedded meshes: what the URDF's <visual> / <collision> mesh elements say is there.
+if (meshes) {
+  const roles = meshes === "all" ? ["visual", "collision"] : ["visual"];
+  for (const role of roles) {
+    const topic = `/robot_meshes/${role}`;
+    const updates = byTopic[topic] ?? [];
+    check(updates.length === 1 && updates[0].t === 0, `${topic}: one SceneUpdate at t = 0`);
+    // mesh count per link in the URDF (a <link> element up to its closing tag; not <link/>)
+    const want = {};
+    for (const m of urdf.matchAll(/<link\s+name="([^"]+)"[^>]*(?<!\/)>([\s\S]*?)<\/link>/g)) {
+      const blocks = [...m[2].matchAll(new RegExp(`<${role}[\\s>][\\s\\S]*?<\\/${role}>`, "g"))];
+      const n = blocks.filter((b) => /<mesh\s/.test(b[0])).length;
+      if (n > 0) want[m[1]] = n;
+    }
+    const got = {};
+    let stlOk = true;
+    for (const e of updates[0].msg.entities) {
+      got[e.frameId] = e.models.length;
+      stlOk &&= e.frameLocked && urdfLinks.includes(e.frameId);
+      for (const model of e.models) {
+        const d = model.data;
+        const n = d.length >= 84 ? new DataView(d.buffer, d.byteOffset + 80, 4).getUint32(0, true) : -1;
+        stlOk &&= model.mediaType === "model/stl" && n > 0 && d.length === 84 + 50 * n && model.url === "";
+      }
+    }
+    check(JSON.stringify(got) === JSON.stringify(want), `${topic}: one model per URDF ${role} mesh, per link (${JSON.stringify(want)})`);
+    check(stlOk, `${topic}: frame-locked entities on URDF links, models are binary STL (model/stl) of the size their triangle count gives`);
+  }
+}
 
 console.log("ALL CHECKS PASSED");

@@ -4,11 +4,14 @@
 //! The interpreter lives in `target/pyvenv`, created on first use from
 //! `tests/py/requirements.txt`. When pip cannot reach its index the caller gets `None` and must
 //! print a loud `SKIPPED` line; with `SINGULAR_REQUIRE_PY=1` (CI) it panics instead, so a missing
-//! checker can never pass silently.
+//! checker can never pass silently. The Node checks install `tests/js` with `npm ci` on first
+//! use the same way, and show as ignored, with the reason, where Node or Chromium is missing.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
+
+pub use libtest_mimic::Trial;
 
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
@@ -96,17 +99,81 @@ pub fn python_with(modules: &[&str], test: &str) -> Option<PathBuf> {
     None
 }
 
+/// Why the Node checks cannot run here (`node`, `npm`, and with `chromium` the browser), or
+/// `None` when they can. Cheap: it runs `node --version` and looks for files, and installs
+/// nothing. Under `SINGULAR_REQUIRE_JS=1` (CI) it is always `None`, so a missing tool fails the
+/// test instead. The harness-less Node tests mark their trials ignored with this reason, so
+/// the skip shows in `cargo test`'s own summary.
+pub fn js_unavailable(chromium: bool) -> Option<String> {
+    if std::env::var("SINGULAR_REQUIRE_JS").as_deref() == Ok("1") {
+        return None;
+    }
+    let runs = |program: &str| {
+        Command::new(program)
+            .arg("--version")
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    };
+    if !runs("node") {
+        return Some("no `node` on PATH (apt-get install nodejs npm)".to_owned());
+    }
+    if !js_modules_current(&workspace_root().join("tests/js")) && !runs("npm") {
+        return Some(
+            "tests/js needs `npm ci` and there is no `npm` (apt-get install npm)".to_owned(),
+        );
+    }
+    let browser = chromium_path();
+    if chromium && !browser.is_file() {
+        return Some(format!(
+            "no Chromium at {} (apt-get install chromium, or set CHROMIUM)",
+            browser.display()
+        ));
+    }
+    None
+}
+
+/// `$CHROMIUM`, else Debian's `/usr/bin/chromium`.
+pub fn chromium_path() -> PathBuf {
+    PathBuf::from(std::env::var_os("CHROMIUM").unwrap_or("/usr/bin/chromium".into()))
+}
+
+/// Whether every dependency pinned in `tests/js/package.json` is installed at its version.
+fn js_modules_current(js: &Path) -> bool {
+    let read = |p: PathBuf| -> Option<serde_json::Value> {
+        serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
+    };
+    let Some(pkg) = read(js.join("package.json")) else {
+        return false;
+    };
+    let Some(deps) = pkg["dependencies"].as_object() else {
+        return false;
+    };
+    deps.iter().all(|(name, version)| {
+        read(js.join("node_modules").join(name).join("package.json"))
+            .is_some_and(|installed| installed["version"] == *version)
+    })
+}
+
 /// `node` and the installed `tests/js/node_modules` (Foxglove's decoders, playwright-core), for
-/// the Node checks. `None` (after a loud message) when either is missing; panics instead when
-/// `SINGULAR_REQUIRE_JS=1` (CI, after `npm ci` in `tests/js`).
+/// the Node checks, running `npm ci` in `tests/js` first when a pinned package is missing or at
+/// another version (as [`python_with`] installs the Python checkers). `None` (after a loud
+/// message) when that is impossible; panics instead when `SINGULAR_REQUIRE_JS=1`.
 pub fn node_with_modules(test: &str) -> Option<(PathBuf, PathBuf)> {
+    let _guard = SETUP.lock().unwrap_or_else(|e| e.into_inner());
     let js = workspace_root().join("tests/js");
     let node_ok = Command::new("node")
         .arg("--version")
         .output()
         .map(|o| o.status.success())
         .unwrap_or(false);
-    if node_ok && js.join("node_modules/@mcap/core").is_dir() {
+    if node_ok && !js_modules_current(&js) {
+        let _ = Command::new("npm")
+            .args(["ci", "--no-audit", "--no-fund", "--loglevel=error"])
+            .current_dir(&js)
+            .status();
+    }
+    if node_ok && js_modules_current(&js) {
         return Some((PathBuf::from("node"), js));
     }
     let msg = format!(
@@ -118,6 +185,27 @@ pub fn node_with_modules(test: &str) -> Option<(PathBuf, PathBuf)> {
     }
     eprintln!("\n=========\n{msg}\n=========\n");
     None
+}
+
+/// Runs `trials` under libtest's command line (filters, `--list`, `--include-ignored`, ...), one
+/// at a time unless `--test-threads` says otherwise,
+/// each marked ignored, with `reason` as its kind, when `reason` is set: a Node check that
+/// cannot run here shows as `ignored` in the summary, not as a pass.
+pub fn run_trials(
+    trials: Vec<libtest_mimic::Trial>,
+    reason: Option<String>,
+) -> std::process::ExitCode {
+    let mut args = libtest_mimic::Arguments::from_args();
+    // one at a time unless asked otherwise: each drives a browser or a run on the same cores
+    args.test_threads.get_or_insert(1);
+    let trials = trials
+        .into_iter()
+        .map(|t| match &reason {
+            Some(r) => t.with_kind(format!("ignored: {r}")).with_ignored_flag(true),
+            None => t,
+        })
+        .collect();
+    libtest_mimic::run(&args, trials).exit_code()
 }
 
 /// The `share` directory of the pip package `example-robot-data` in the venv of `python`

@@ -1,8 +1,8 @@
 """Writes the shipped Rerun blueprint `singular.rbl` (run: python make_blueprint.py [OUT.rbl]).
 
 The layout, for the application id `singular` that `singular view` converts recordings under:
-- left, large: the 3D arm (visual geometry only; the URDF collision geometry stays in the
-  recording, excluded from the view), the desired tool frame as a labelled axis triad, the tip
+- left, large: the 3D arm (visual geometry only: the URDF's and the embedded visual meshes; the
+  collision geometry stays in the recording, excluded from the view), the desired tool frame as a labelled axis triad, the tip
   (blue) and desired (green) paths and the contact arrows; the mode log below it;
 - right, a 2 × 3 grid of plots: σ_min raw and scaled with the singular region in thick red; the
   tracking-error norms; q, q̇ and τ as fractions of their URDF limits with the ±1 limit lines;
@@ -24,6 +24,7 @@ def blueprint():
         contents=[
             "+ /**",
             "- /**/collision_geometries/**",
+            "- /view/meshes/collision/**",
             "- /view/sigma_min/**",
             "- /view/tracking/**",
             "- /view/joints/**",

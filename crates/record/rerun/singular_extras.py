@@ -17,7 +17,11 @@ with the same application and recording id, holding:
 - /view/tracking/{position_mm,orientation_deg}: the tracking-error norms;
 - /view/joints/{position,velocity,effort}/<joint>: q, q̇ and τ as fractions of their URDF
   limits (±1 = at the limit), with the ±1 limit lines;
-- /view/contact_force/total: the summed normal force (N).
+- /view/contact_force/total: the summed normal force (N);
+- /view/meshes/{visual,collision}/<link>/<k>: the meshes embedded on /robot_meshes/visual and
+  /robot_meshes/collision (`foxglove.SceneUpdate` models with STL data, which Rerun's importer
+  does not render) as Asset3D in the link's tf frame, so the arm is drawn without its package
+  path.
 
 Every series is logged on `message_log_time` as a duration (simulation time), the timeline that
 `rerun mcap convert --timeline-type duration` gives the rest of the file.
@@ -38,6 +42,7 @@ MAX_PATH_POINTS = 4000
 # `region` on /singularity is the controller status code; 0 tracking and 2 saturated are the
 # statuses outside any singularity handling.
 TRACKING_CODES = (0.0, 2.0)
+MESH_TOPICS = {"/robot_meshes/visual": "visual", "/robot_meshes/collision": "collision"}
 
 
 def quat_mul(a, b):
@@ -63,10 +68,24 @@ def compose(parent_from_mid, mid_from_child):
     return (t1 + quat_rotate(q1, t2), quat_mul(q1, q2))
 
 
+def log_meshes(role, msg):
+    """The SceneUpdate's embedded models as static Asset3D, each in its entity's tf frame."""
+    for e in msg.entities:
+        link = rr.escape_entity_path_part(e.frame_id)
+        for k, m in enumerate(e.models):
+            if not m.data:
+                continue
+            c = m.color
+            entity = f"/view/meshes/{role}/{link}/{k}"
+            rr.log(entity, rr.CoordinateFrame(e.frame_id), static=True)
+            rr.log(entity, rr.Asset3D(contents=bytes(m.data), media_type=m.media_type, albedo_factor=[c.r, c.g, c.b, c.a]), static=True)
+
+
 def urdf_limits(urdf_text, joint_names):
     """(lower, upper, velocity, effort) per joint from the URDF; None where absent."""
     root = ET.fromstring(urdf_text)
-    by_name = {j.get("name"): j for j in root.iter("joint")}
+    # the robot's own <joint> elements only: a <transmission> names its joints too, without limits
+    by_name = {j.get("name"): j for j in root.findall("joint")}
     out = []
     for name in joint_names:
         lim = by_name.get(name)
@@ -187,6 +206,8 @@ def main():
             elif topic == "/contacts/force":
                 values = dict(zip(msg.name, msg.position))
                 rr.log("/view/contact_force/total", rr.Scalars(values["total"]))
+            elif topic in MESH_TOPICS:
+                log_meshes(MESH_TOPICS[topic], msg)
             elif topic == "/contacts/markers":
                 arrows = [a for e in msg.entities for a in e.arrows]
                 origins, vectors = [], []

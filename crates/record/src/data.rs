@@ -67,6 +67,41 @@ pub struct RecordingHeader {
     /// Version of the program that produced the run, e.g. `git describe` (MCAP metadata
     /// `program_version`). Never a date or wall-clock time: files must stay deterministic.
     pub program_version: String,
+    /// The robot's meshes, embedded so that the 3D views draw the arm without its package
+    /// path: each one becomes a binary STL model in a `foxglove.SceneUpdate` at t = 0, on
+    /// `/robot_meshes/visual` or `/robot_meshes/collision` (a topic is added only when it has a
+    /// mesh, after every other channel). Empty: no mesh topic.
+    pub meshes: Vec<LinkMesh>,
+}
+
+/// Which geometry of a URDF link a [`LinkMesh`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MeshRole {
+    /// A `<visual>` mesh (topic `/robot_meshes/visual`).
+    Visual,
+    /// A `<collision>` mesh (topic `/robot_meshes/collision`).
+    Collision,
+}
+
+/// One mesh of a URDF link, as triangles in the link frame.
+///
+/// The caller applies the `<origin>` and `scale` of the URDF element to the vertices, so the
+/// mesh is drawn at the tf frame named [`link`](Self::link) as it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkMesh {
+    /// The link (and tf frame) the mesh belongs to.
+    pub link: String,
+    /// Visual or collision geometry.
+    pub role: MeshRole,
+    /// Where it came from (the URI as the URDF writes it); kept in the entity's metadata.
+    pub source: String,
+    /// Vertices in the link frame (m).
+    pub vertices: Vec<[f32; 3]>,
+    /// Triangles as indices into [`vertices`](Self::vertices), counter-clockwise seen from
+    /// outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// RGBA colour in 0..1 (the URDF material's, or a default grey).
+    pub color: [f32; 4],
 }
 
 impl Default for RecordingHeader {
@@ -84,6 +119,7 @@ impl Default for RecordingHeader {
             controller: String::new(),
             controller_params_json: String::new(),
             program_version: String::new(),
+            meshes: Vec::new(),
         }
     }
 }

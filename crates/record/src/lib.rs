@@ -45,6 +45,8 @@
 //! | `/contacts/points` | `foxglove.PointCloud` (protobuf) | contact points with force, depth (both viewers) |
 //! | `/health` | JointState-shaped named series | non-finite and saturation counters |
 //! | `/log` | `foxglove.Log` (protobuf) | region changes and [`Recorder::log`] lines |
+//! | `/robot_meshes/visual` | `foxglove.SceneUpdate` (protobuf), t = 0, only with meshes | one entity per link: its visual meshes as embedded binary STL |
+//! | `/robot_meshes/collision` | same, only with collision meshes | the collision meshes |
 //!
 //! "JointState-shaped named series": a `sensor_msgs/msg/JointState` whose `name[]` holds the
 //! series names and `position[]` the values (`velocity[]`, `effort[]` empty). Rerun turns it into
@@ -107,12 +109,14 @@ mod error;
 mod mcap_recorder;
 mod recorder;
 pub mod schemas;
+mod tap;
 pub mod viewers;
 
 pub use data::{
-    ContactSample, FrameEdge, HealthCounters, RecordingHeader, Sample, SingularitySample,
-    TrackingError,
+    ContactSample, FrameEdge, HealthCounters, LinkMesh, MeshRole, RecordingHeader, Sample,
+    SingularitySample, TrackingError,
 };
 pub use error::RecordError;
 pub use mcap_recorder::{partial_path, McapOptions, McapRecorder, RecordRate};
 pub use recorder::{LogLevel, RecordSummary, Recorder};
+pub use tap::{MessageTap, TapChannel};

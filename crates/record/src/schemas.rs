@@ -45,6 +45,16 @@ pub const TOPIC_CONTACT_POINTS: &str = "/contacts/points";
 pub const TOPIC_HEALTH: &str = "/health";
 /// Text log (`foxglove.Log`, protobuf).
 pub const TOPIC_LOG: &str = "/log";
+/// The robot's visual meshes (`foxglove.SceneUpdate`, protobuf), one message at t = 0: one
+/// entity per link (id `visual/<link>`, frame `<link>`, frame-locked) whose models are embedded
+/// binary STL ([`MESH_MEDIA_TYPE`]). Registered only when the header has visual meshes.
+pub const TOPIC_ROBOT_MESHES_VISUAL: &str = "/robot_meshes/visual";
+/// The robot's collision meshes, as [`TOPIC_ROBOT_MESHES_VISUAL`] (entity ids
+/// `collision/<link>`). Registered only when the header has collision meshes.
+pub const TOPIC_ROBOT_MESHES_COLLISION: &str = "/robot_meshes/collision";
+/// Media type of the embedded meshes: binary STL, which Foxglove's and Lichtblick's 3D panel
+/// (`ModelPrimitive.data`) and Rerun (`Asset3D`) both read.
+pub const MESH_MEDIA_TYPE: &str = "model/stl";
 
 /// ROS 2 schema name of `std_msgs/msg/String`.
 pub const ROS_STRING_NAME: &str = "std_msgs/msg/String";

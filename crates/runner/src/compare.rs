@@ -40,6 +40,7 @@ pub fn compare(
                 progress: cb_ref,
                 keep_trace: true,
                 prepared: prepared.as_ref(),
+                ..Default::default()
             };
             (label.clone(), run_one(s, label, &opts))
         })

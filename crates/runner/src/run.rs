@@ -13,9 +13,11 @@ use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use singular_control::{world_from_tip_at, ControlStack, StackError, Trajectory};
 use singular_model::{ModelOptions, RobotModel, UrdfSource};
 use singular_record::{
-    FrameEdge, LogLevel, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
+    FrameEdge, LogLevel, McapOptions, McapRecorder, MessageTap, RecordRate, Recorder,
+    RecordingHeader,
 };
 
+use crate::meshes::link_meshes;
 use crate::observe::{collect_arm_contacts, RecordingSampler, StepView, SummaryObserver};
 use crate::path_metrics::PathObserver;
 use crate::scenario::{Engine, Scenario, ShapeSpec};
@@ -36,6 +38,12 @@ pub struct RunOptions<'a> {
     /// it once for all its controllers). `None`: the run prepares its own. It must come from
     /// `prepare` of the same scenario.
     pub prepared: Option<&'a Prepared>,
+    /// Makes a second reader of everything the recording writes (a live view); it gets the
+    /// messages on the recorder's writer thread, never on the control thread. Needs `out`.
+    pub tap: Option<&'a (dyn Fn() -> Box<dyn MessageTap> + Sync)>,
+    /// Pace the run against the wall clock: `f` simulated seconds per second (1 = real time).
+    /// `None`: as fast as it goes.
+    pub pace: Option<f64>,
 }
 
 impl Default for RunOptions<'_> {
@@ -46,6 +54,8 @@ impl Default for RunOptions<'_> {
             progress: None,
             keep_trace: true,
             prepared: None,
+            tap: None,
+            pace: None,
         }
     }
 }
@@ -314,13 +324,17 @@ fn open_recorder(s: &Scenario, opts: &RunOptions<'_>) -> Result<Box<dyn Recorder
         Some(hz) => RecordRate::Hz(hz),
         None => RecordRate::EveryStep,
     };
-    Ok(Box::new(McapRecorder::create(
+    let mut rec = McapRecorder::create(
         path,
         McapOptions {
             rate,
             ..Default::default()
         },
-    )?))
+    )?;
+    if let Some(make) = opts.tap {
+        rec.set_tap(make());
+    }
+    Ok(Box::new(rec))
 }
 
 /// Builds the control stack of controller `label` for the prepared scenario, starting at the
@@ -357,6 +371,20 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
                 s.labels().join(", ")
             ),
         })?;
+    if let Some(f) = opts.pace.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(RunnerError::Invalid {
+            field: "--pace".into(),
+            message: format!("must be a finite number > 0 (got {f})"),
+        });
+    }
+    if opts.tap.is_some() && opts.out.is_none() {
+        return Err(RunnerError::Invalid {
+            field: "--live".into(),
+            message:
+                "serves the recording as it is written, so the run must record (drop --no-record)"
+                    .into(),
+        });
+    }
     let owned;
     let p = match opts.prepared {
         Some(p) => p,
@@ -378,7 +406,11 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
     let steps = s.steps();
     let mut obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
     let mut path = PathObserver::new(stack.goal());
-    let (hdr, fixed_frames) = header(s, p, label, spec, m);
+    let (mut hdr, fixed_frames) = header(s, p, label, spec, m);
+    if opts.out.is_some() {
+        // a missing mesh stops the run here, before the recording file is created
+        hdr.meshes = link_meshes(s, p, s.mesh_embedding)?;
+    }
     let mut sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
     let mut log_line = String::with_capacity(128);
     let mut recorder = open_recorder(s, opts)?;
@@ -395,6 +427,13 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             break;
         }
         let t = k as f64 * dt;
+        if let Some(f) = opts.pace {
+            // wait for the wall clock to reach t / f (no allocation)
+            let due = std::time::Duration::try_from_secs_f64(t / f).unwrap_or_default();
+            if let Some(wait) = due.checked_sub(started.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
         // sense
         env.read_state(&mut q, &mut qd);
         if !(all_finite(&q) && all_finite(&qd)) {

@@ -65,6 +65,10 @@ pub struct Scenario {
     /// The file's text (for the recording's metadata).
     #[serde(skip)]
     pub text: String,
+    /// Which of the robot's meshes a recording embeds: a run setting, not part of the file
+    /// (the command line's `--mesh-embedding`; default the visual meshes).
+    #[serde(skip)]
+    pub mesh_embedding: crate::MeshEmbedding,
 }
 
 /// The arm.

@@ -50,7 +50,7 @@ pub use environment::{Actuation, Command, Contact, ContactBody, Environment, Ste
 pub use error::SimError;
 pub use ftz::FlushDenormals;
 pub use ideal::{IdealEnv, IdealOptions};
-pub use mesh::{mesh_shape, MeshCollision};
+pub use mesh::{mesh_shape, mesh_triangles, MeshCollision};
 pub use pair_filter::{filter_arm_self_pairs, ARM_GROUP};
 pub use plugin::{ArmController, FnController};
 pub use rapier_env::{RapierEnv, RapierOptions};

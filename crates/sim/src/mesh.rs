@@ -28,6 +28,40 @@ pub fn mesh_shape(
     scale: [f64; 3],
     mode: MeshCollision,
 ) -> Result<SharedShape, String> {
+    let (points, indices) = mesh_triangles(path, scale)?;
+    let vertices: Vec<Vector> = points
+        .iter()
+        .map(|v| Vector::new(real(v[0]), real(v[1]), real(v[2])))
+        .collect();
+    if vertices.iter().any(|v| !v.is_finite()) {
+        return Err(format!(
+            "{}: a vertex is not finite in the engine's precision",
+            path.display()
+        ));
+    }
+    let n = vertices.len();
+    match mode {
+        MeshCollision::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {
+            format!(
+                "{}: the convex hull of its {n} vertices is degenerate (a flat or empty mesh)",
+                path.display()
+            )
+        }),
+        MeshCollision::TriMesh => SharedShape::trimesh(vertices, indices)
+            .map_err(|e| format!("{}: not a valid triangle mesh: {e}", path.display())),
+    }
+}
+
+/// `(mesh file, per-axis scale) => (vertices, triangles)` in the file's own frame, or a
+/// one-line message naming the file.
+///
+/// The reader of [`mesh_shape`] (STL, OBJ, COLLADA through `mesh-loader`): every sub-mesh of
+/// the file merged into one vertex list, vertices scaled component-wise by `scale`. A mesh with
+/// no triangles, a non-finite vertex or a face that indexes a missing vertex is an error.
+pub fn mesh_triangles(
+    path: &Path,
+    scale: [f64; 3],
+) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
     if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
         return Err(format!(
             "scale {scale:?} must be three finite non-zero numbers"
@@ -40,23 +74,25 @@ pub fn mesh_shape(
             e.to_string().replace('\n', " ")
         )
     };
+    // the sub-meshes are merged here, not by the loader: `mesh-loader`'s own merge (0.1.13)
+    // offsets each sub-mesh's faces by the last face's third index, not by the vertex count,
+    // which scrambles COLLADA files of several meshes
     let scene = match binary_stl_with_solid_header(path).map_err(cannot_read)? {
         Some(bytes) => mesh_loader::stl::from_slice(&bytes).map_err(cannot_read)?,
         None => mesh_loader::Loader::default()
-            .merge_meshes(true)
             .load(path)
             .map_err(cannot_read)?,
     };
-    let mut vertices: Vec<Vector> = Vec::new();
+    let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut indices: Vec<[u32; 3]> = Vec::new();
     for m in &scene.meshes {
         let offset = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
         vertices.extend(m.vertices.iter().map(|v| {
-            Vector::new(
-                real(f64::from(v[0]) * scale[0]),
-                real(f64::from(v[1]) * scale[1]),
-                real(f64::from(v[2]) * scale[2]),
-            )
+            [
+                f64::from(v[0]) * scale[0],
+                f64::from(v[1]) * scale[1],
+                f64::from(v[2]) * scale[2],
+            ]
         }));
         indices.extend(
             m.faces
@@ -64,7 +100,7 @@ pub fn mesh_shape(
                 .map(|f| [f[0] + offset, f[1] + offset, f[2] + offset]),
         );
     }
-    if indices.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
+    if indices.is_empty() || vertices.iter().flatten().any(|c| !c.is_finite()) {
         return Err(format!(
             "{}: no triangles, or a non-finite vertex",
             path.display()
@@ -77,16 +113,7 @@ pub fn mesh_shape(
             path.display()
         ));
     }
-    match mode {
-        MeshCollision::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {
-            format!(
-                "{}: the convex hull of its {n} vertices is degenerate (a flat or empty mesh)",
-                path.display()
-            )
-        }),
-        MeshCollision::TriMesh => SharedShape::trimesh(vertices, indices)
-            .map_err(|e| format!("{}: not a valid triangle mesh: {e}", path.display())),
-    }
+    Ok((vertices, indices))
 }
 
 /// A binary STL file whose 80-byte header starts with `solid` (as many CAD exporters write it),

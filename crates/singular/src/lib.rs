@@ -3,6 +3,8 @@
 
 pub mod analyze;
 pub mod bench_cmd;
+#[cfg(feature = "live")]
+pub mod live;
 pub mod map_cmd;
 pub mod robot_args;
 pub mod scenario_cmds;

@@ -10,7 +10,8 @@ use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use serde_json::json;
 use singular_runner::{
-    check_expectations, compare, run_one, write_report, ReportRun, RunOptions, RunOutput, Scenario,
+    check_expectations, compare, run_one, write_report, MeshEmbedding, ReportRun, RunOptions,
+    RunOutput, Scenario,
 };
 
 /// Exit code when an expectation fails or a run produced NaN.
@@ -41,6 +42,17 @@ pub struct RunArgs {
     /// filesystem (the run then stops with an I/O error if the disk fills).
     #[arg(long)]
     pub ignore_free_space: bool,
+    /// Meshes embedded in the recording: `none`, `visual` or `all` (visual and collision).
+    #[arg(long, default_value = "visual", value_parser = parse_mesh_embedding)]
+    pub mesh_embedding: MeshEmbedding,
+    /// Serve the recording's channels over the Foxglove WebSocket protocol while the run goes,
+    /// on ADDR (default 127.0.0.1:8765); the run is paced at real time unless `--pace` says
+    /// otherwise.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub live: Option<String>,
+    /// With `--live`: simulated seconds per wall-clock second (default 1, real time).
+    #[arg(long, value_name = "F", value_parser = parse_pace, requires = "live")]
+    pub pace: Option<f64>,
 }
 
 /// Arguments of `singular compare`.
@@ -59,9 +71,23 @@ pub struct CompareArgs {
     /// Write one MCAP per controller into this directory.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Meshes embedded in the recordings: `none`, `visual` or `all` (visual and collision).
+    #[arg(long, default_value = "visual", value_parser = parse_mesh_embedding)]
+    pub mesh_embedding: MeshEmbedding,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+fn parse_mesh_embedding(text: &str) -> Result<MeshEmbedding, String> {
+    MeshEmbedding::parse(text).ok_or_else(|| format!("\"{text}\" is not one of none, visual, all"))
+}
+
+fn parse_pace(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(f),
+        _ => Err(format!("\"{text}\" is not a number > 0")),
+    }
 }
 
 fn bar_style() -> ProgressStyle {
@@ -216,8 +242,53 @@ pub fn run_scenario(
         progress,
         keep_trace: true,
         prepared: None,
+        ..Default::default()
     };
     Ok(run_one(scenario, label, &opts)?)
+}
+
+/// `singular run --live ADDR`: the run, paced (real time by default), its recording also served
+/// on `addr` while it goes.
+#[cfg(feature = "live")]
+fn run_live(
+    scenario: &Scenario,
+    label: &str,
+    out: Option<PathBuf>,
+    args: &RunArgs,
+    addr: &str,
+    interrupt: &AtomicBool,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<RunOutput> {
+    if let (Some(out), false) = (&out, args.ignore_free_space) {
+        let p = singular_runner::prepare(scenario)?;
+        singular_runner::check_recording_fits(scenario, &p.model, out, 1)?;
+    }
+    let server = crate::live::LiveServer::start(addr)?;
+    let make = || server.tap();
+    let opts = RunOptions {
+        out,
+        interrupt: Some(interrupt),
+        progress: Some(progress),
+        tap: Some(&make),
+        pace: Some(args.pace.unwrap_or(1.0)),
+        ..Default::default()
+    };
+    let result = run_one(scenario, label, &opts);
+    server.stop();
+    Ok(result?)
+}
+
+#[cfg(not(feature = "live"))]
+fn run_live(
+    _: &Scenario,
+    _: &str,
+    _: Option<PathBuf>,
+    _: &RunArgs,
+    _: &str,
+    _: &AtomicBool,
+    _: &(dyn Fn(f64) + Sync),
+) -> Result<RunOutput> {
+    bail!("--live: this `singular` was built without the `live` feature")
 }
 
 /// Runs `labels` of `scenario` in parallel (one MCAP each into `record`, checked against the
@@ -271,6 +342,7 @@ pub fn write_plots(
 pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
     let mut scenario = Scenario::from_file(&args.scenario)?;
     args.flags.apply(&mut scenario)?;
+    scenario.mesh_embedding = args.mesh_embedding;
     let label = run_label(&scenario, args.controller.as_deref(), "--controller")?;
     let out = if args.no_record {
         None
@@ -291,14 +363,17 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
             b.set_position((f * 1000.0) as u64);
         }
     };
-    let result = run_scenario(
-        &scenario,
-        &label,
-        out,
-        args.ignore_free_space,
-        Some(interrupt),
-        Some(&progress),
-    );
+    let result = match &args.live {
+        Some(addr) => run_live(&scenario, &label, out, args, addr, interrupt, &progress),
+        None => run_scenario(
+            &scenario,
+            &label,
+            out,
+            args.ignore_free_space,
+            Some(interrupt),
+            Some(&progress),
+        ),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -310,6 +385,7 @@ pub fn run(args: &RunArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
 pub fn compare_cmd(args: &CompareArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
     let mut scenario = Scenario::from_file(&args.scenario)?;
     args.flags.apply(&mut scenario)?;
+    scenario.mesh_embedding = args.mesh_embedding;
     let labels = args
         .controllers
         .clone()

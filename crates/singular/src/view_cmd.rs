@@ -8,6 +8,9 @@
 //! 3. the shipped blueprint (`singular.rbl`) is written next to them;
 //! 4. the viewer starts on the three files, or, with `--print` or when no `rerun` is installed,
 //!    the commands are printed instead.
+//!
+//! It also writes `FILE.foxglove.json`, the Foxglove layout for this recording's arm (its joint
+//! names and counts, from the recording's metadata), which needs no Rerun.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -16,7 +19,8 @@ use std::process::{Command, ExitCode};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use singular_record::viewers::{
-    RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY, RERUN_SDK_VERSION,
+    foxglove_layout, LayoutArm, RERUN_APPLICATION_ID, RERUN_BLUEPRINT, RERUN_EXTRAS_PY,
+    RERUN_SDK_VERSION,
 };
 
 /// Arguments of `singular view`.
@@ -47,6 +51,7 @@ struct ViewFiles {
     extras: PathBuf,
     blueprint: PathBuf,
     script: PathBuf,
+    layout: PathBuf,
 }
 
 /// Runs the subcommand.
@@ -68,7 +73,11 @@ pub fn run(args: &ViewArgs) -> Result<ExitCode> {
         extras: dir.join(format!("{stem}.view.rrd")),
         blueprint: dir.join("singular.rbl"),
         script: dir.join("singular_extras.py"),
+        layout: dir.join(format!("{stem}.foxglove.json")),
     };
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("{}: create directory", dir.display()))?;
+    write_layout(file, &files.layout)?;
     let Some(rerun) = find_rerun(args.rerun.as_deref()) else {
         print_manual(file, &stem, &files);
         return Ok(ExitCode::SUCCESS);
@@ -77,8 +86,6 @@ pub fn run(args: &ViewArgs) -> Result<ExitCode> {
         Some(p) => p.clone(),
         None => python_next_to(&rerun),
     };
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("{}: create directory", dir.display()))?;
     convert(&rerun, file, &stem, &files.rrd)?;
     write(&files.script, RERUN_EXTRAS_PY.as_bytes())?;
     let mut extras = Command::new(&python);
@@ -110,6 +117,17 @@ pub fn run(args: &ViewArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The Foxglove layout of the recording's arm, or an error naming the recording.
+fn write_layout(file: &Path, layout: &Path) -> Result<()> {
+    let bytes = std::fs::read(file).with_context(|| format!("{}: read", file.display()))?;
+    let arm = LayoutArm::from_recording(&bytes)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?
+        .with_context(|| format!("{}: no `singular` metadata record", file.display()))?;
+    write(layout, foxglove_layout(&arm).as_bytes())?;
+    eprintln!("Foxglove layout for this recording: {}", layout.display());
+    Ok(())
 }
 
 fn convert(rerun: &Path, file: &Path, recording_id: &str, rrd: &Path) -> Result<()> {

@@ -9,7 +9,7 @@ use foxglove::Encode;
 use mcap::records::MessageHeader;
 
 use crate::schemas::*;
-use crate::{RecordError, RecordingHeader};
+use crate::{MeshRole, RecordError, RecordingHeader};
 
 /// One registered channel and its running sequence number.
 #[derive(Debug, Clone, Copy)]
@@ -33,6 +33,33 @@ pub(super) struct Channels {
     pub contact_points: Chan,
     pub health: (Chan, Vec<String>),
     pub log: Chan,
+    pub meshes_visual: Option<Chan>,
+    pub meshes_collision: Option<Chan>,
+    /// Every channel as registered, in order, for a [`MessageTap`](crate::MessageTap).
+    pub registry: Vec<Registered>,
+}
+
+/// A registered channel and its schema, as a tap sees it.
+pub(super) struct Registered {
+    pub id: u16,
+    pub topic: &'static str,
+    pub message_encoding: String,
+    pub schema: (String, String, Vec<u8>),
+    pub metadata: BTreeMap<String, String>,
+}
+
+impl Registered {
+    pub(super) fn view(&self) -> crate::TapChannel<'_> {
+        crate::TapChannel {
+            id: self.id,
+            topic: self.topic,
+            message_encoding: &self.message_encoding,
+            schema_name: &self.schema.0,
+            schema_encoding: &self.schema.1,
+            schema_data: &self.schema.2,
+            metadata: &self.metadata,
+        }
+    }
 }
 
 impl Channels {
@@ -52,6 +79,8 @@ impl Channels {
             self.log,
         ];
         chans.extend(self.env_description);
+        chans.extend(self.meshes_visual);
+        chans.extend(self.meshes_collision);
         chans.iter().map(|c| (c.id, c.topic)).collect()
     }
 }
@@ -74,6 +103,7 @@ pub(super) fn register<W: Write + Seek>(
     header: &RecordingHeader,
     target: &str,
 ) -> Result<Channels, RecordError> {
+    let mut schemas: Vec<(u16, (String, String, Vec<u8>))> = Vec::new();
     let s_string = w
         .add_schema(
             ROS_STRING_NAME,
@@ -81,6 +111,7 @@ pub(super) fn register<W: Write + Seek>(
             ROS_STRING_TEXT.as_bytes(),
         )
         .map_err(mcap_err(target, "schema std_msgs/msg/String"))?;
+    schemas.push((s_string, ros2msg(ROS_STRING_NAME, ROS_STRING_TEXT)));
     let s_joint = w
         .add_schema(
             ROS_JOINT_STATE_NAME,
@@ -88,10 +119,14 @@ pub(super) fn register<W: Write + Seek>(
             ROS_JOINT_STATE_TEXT.as_bytes(),
         )
         .map_err(mcap_err(target, "schema sensor_msgs/msg/JointState"))?;
-    let s_tf = add_foxglove_schema::<FrameTransforms, W>(w, TOPIC_TF, target)?;
-    let s_scene = add_foxglove_schema::<SceneUpdate, W>(w, TOPIC_CONTACT_MARKERS, target)?;
-    let s_cloud = add_foxglove_schema::<PointCloud, W>(w, TOPIC_CONTACT_POINTS, target)?;
-    let s_log = add_foxglove_schema::<Log, W>(w, TOPIC_LOG, target)?;
+    schemas.push((s_joint, ros2msg(ROS_JOINT_STATE_NAME, ROS_JOINT_STATE_TEXT)));
+    let s_tf = add_foxglove_schema::<FrameTransforms, W>(w, TOPIC_TF, target, &mut schemas)?;
+    let s_scene =
+        add_foxglove_schema::<SceneUpdate, W>(w, TOPIC_CONTACT_MARKERS, target, &mut schemas)?;
+    let s_cloud =
+        add_foxglove_schema::<PointCloud, W>(w, TOPIC_CONTACT_POINTS, target, &mut schemas)?;
+    let s_log = add_foxglove_schema::<Log, W>(w, TOPIC_LOG, target, &mut schemas)?;
+    let mut registry = Vec::new();
 
     let m = header.singular_value_count;
     let singularity_names = singularity_series_names(m);
@@ -119,6 +154,15 @@ pub(super) fn register<W: Write + Seek>(
         let id = w
             .add_channel(schema, topic, encoding, &meta)
             .map_err(mcap_err(target, topic))?;
+        if let Some((_, s)) = schemas.iter().find(|(sid, _)| *sid == schema) {
+            registry.push(Registered {
+                id,
+                topic,
+                message_encoding: encoding.to_owned(),
+                schema: s.clone(),
+                metadata: meta,
+            });
+        }
         Ok(Chan { id, seq: 0, topic })
     };
     let robot_description = add(TOPIC_ROBOT_DESCRIPTION, s_string, ENCODING_CDR, None)?;
@@ -170,6 +214,21 @@ pub(super) fn register<W: Write + Seek>(
         Some((&health_names, "counts")),
     )?;
     let log = add(TOPIC_LOG, s_log, "protobuf", None)?;
+    // the mesh topics last, and only when there are meshes: the channels above keep their ids
+    let has = |role: MeshRole| header.meshes.iter().any(|m| m.role == role);
+    let meshes_visual = match has(MeshRole::Visual) {
+        true => Some(add(TOPIC_ROBOT_MESHES_VISUAL, s_scene, "protobuf", None)?),
+        false => None,
+    };
+    let meshes_collision = match has(MeshRole::Collision) {
+        true => Some(add(
+            TOPIC_ROBOT_MESHES_COLLISION,
+            s_scene,
+            "protobuf",
+            None,
+        )?),
+        false => None,
+    };
     Ok(Channels {
         robot_description,
         env_description,
@@ -183,6 +242,9 @@ pub(super) fn register<W: Write + Seek>(
         contact_points,
         health: (health, health_names),
         log,
+        meshes_visual,
+        meshes_collision,
+        registry,
     })
 }
 
@@ -190,10 +252,19 @@ pub(super) fn json_strings(items: &[String]) -> String {
     serde_json::Value::from(items.to_vec()).to_string()
 }
 
+fn ros2msg(name: &str, text: &str) -> (String, String, Vec<u8>) {
+    (
+        name.to_owned(),
+        ENCODING_ROS2MSG.to_owned(),
+        text.as_bytes().to_vec(),
+    )
+}
+
 fn add_foxglove_schema<T: Encode, W: Write + Seek>(
     w: &mut mcap::Writer<W>,
     topic: &'static str,
     target: &str,
+    schemas: &mut Vec<(u16, (String, String, Vec<u8>))>,
 ) -> Result<u16, RecordError> {
     let Some(schema) = T::get_schema() else {
         return Err(RecordError::Encode {
@@ -201,12 +272,22 @@ fn add_foxglove_schema<T: Encode, W: Write + Seek>(
             message: "the foxglove crate gave no schema".to_owned(),
         });
     };
-    w.add_schema(&schema.name, &schema.encoding, &schema.data)
+    let id = w
+        .add_schema(&schema.name, &schema.encoding, &schema.data)
         .map_err(|source| RecordError::Mcap {
             target: target.to_owned(),
             what: format!("schema {}", schema.name),
             source,
-        })
+        })?;
+    schemas.push((
+        id,
+        (
+            schema.name.to_string(),
+            schema.encoding.to_string(),
+            schema.data.to_vec(),
+        ),
+    ));
+    Ok(id)
 }
 
 /// Where a topic's messages go: the [`mcap::Writer`] itself (during `begin`) or the batch of the
@@ -219,6 +300,22 @@ pub(super) trait MsgSink {
 impl<W: Write + Seek> MsgSink for mcap::Writer<W> {
     fn write_message(&mut self, header: &MessageHeader, data: &[u8]) -> mcap::McapResult<()> {
         self.write_to_known_channel(header, data)
+    }
+}
+
+/// The writer, and a tap that sees each message once it is written (the t = 0 messages).
+pub(super) struct Tee<'a, W: Write + Seek> {
+    pub writer: &'a mut mcap::Writer<W>,
+    pub tap: Option<&'a mut (dyn crate::MessageTap + 'static)>,
+}
+
+impl<W: Write + Seek> MsgSink for Tee<'_, W> {
+    fn write_message(&mut self, header: &MessageHeader, data: &[u8]) -> mcap::McapResult<()> {
+        self.writer.write_to_known_channel(header, data)?;
+        if let Some(tap) = self.tap.as_deref_mut() {
+            tap.message(header.channel_id, header.log_time, data);
+        }
+        Ok(())
     }
 }
 

@@ -15,6 +15,7 @@ mod sample_path;
 mod topic_contacts;
 mod topic_joint_states;
 mod topic_log;
+mod topic_meshes;
 mod topic_series;
 mod topic_tf;
 mod writer_thread;

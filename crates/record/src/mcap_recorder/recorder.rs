@@ -5,7 +5,7 @@ use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use super::channels::register;
+use super::channels::{register, Tee};
 use super::durable::{file_finalizer, partial_path, Finalizer};
 use super::run_header::{validate_header, write_descriptions, write_run_description};
 use super::sample_path::{check_shape, is_input_error, keep, to_ns, write_sample, Run};
@@ -17,7 +17,7 @@ use super::topic_tf::TfTopic;
 use super::writer_thread::WriterThread;
 use super::McapOptions;
 use crate::schemas::LIBRARY;
-use crate::{LogLevel, RecordError, RecordSummary, Recorder, RecordingHeader, Sample};
+use crate::{LogLevel, MessageTap, RecordError, RecordSummary, Recorder, RecordingHeader, Sample};
 
 enum Phase {
     Open,
@@ -45,6 +45,8 @@ pub struct McapRecorder<W: Write + Seek> {
     phase: Phase,
     samples_offered: u64,
     samples_recorded: u64,
+    /// Sees every channel and message as it is written ([`McapRecorder::set_tap`]).
+    tap: Option<Box<dyn MessageTap>>,
 }
 
 impl McapRecorder<BufWriter<File>> {
@@ -104,7 +106,14 @@ impl<W: Write + Seek> McapRecorder<W> {
             phase: Phase::Open,
             samples_offered: 0,
             samples_recorded: 0,
+            tap: None,
         })
+    }
+
+    /// Hands every channel and message of the recording to `tap` as well, as it is written (a
+    /// live view). Set it before [`Recorder::begin`]; the file is the same with or without it.
+    pub fn set_tap(&mut self, tap: Box<dyn MessageTap>) {
+        self.tap = Some(tap);
     }
 
     /// The destination as named in errors: the `.partial` path, or `<writer>`.
@@ -190,8 +199,17 @@ impl<W: Write + Seek> McapRecorder<W> {
         };
         write_run_description(w, header, &rate_text, &target)?;
         let mut ch = register(w, header, &target)?;
+        if let Some(tap) = self.tap.as_deref_mut() {
+            for r in &ch.registry {
+                tap.channel(&r.view());
+            }
+        }
         let mut buf = Vec::new();
-        write_descriptions(w, header, &mut ch, &target, &mut buf)?;
+        let mut tee = Tee {
+            writer: w,
+            tap: self.tap.as_deref_mut(),
+        };
+        write_descriptions(&mut tee, header, &mut ch, &target, &mut buf)?;
         let topics = ch.sample_topics();
         let run = Box::new(Run {
             tf: TfTopic::new(ch.tf, header),
@@ -234,7 +252,7 @@ impl<W: Write + Seek + Send + 'static> Recorder for McapRecorder<W> {
                 let Some(writer) = self.writer.take() else {
                     return Err(self.err_finished());
                 };
-                match WriterThread::spawn(writer, &self.target, topics) {
+                match WriterThread::spawn(writer, &self.target, topics, self.tap.take()) {
                     Ok(pipe) => {
                         self.pipe = Some(pipe);
                         self.phase = Phase::Begun(run);

@@ -7,10 +7,12 @@ use std::io::{Seek, Write};
 
 use mcap::records::Metadata;
 
-use super::channels::{json_strings, mcap_err, write_msg, Channels};
+use super::channels::{json_strings, mcap_err, write_msg, Channels, MsgSink};
+use super::pb::encode_pb;
+use super::topic_meshes::scene_update;
 use crate::cdr;
 use crate::schemas::*;
-use crate::{RecordError, RecordingHeader};
+use crate::{MeshRole, RecordError, RecordingHeader};
 
 pub(super) fn validate_header(h: &RecordingHeader) -> Result<(), RecordError> {
     let bad = |reason: String| Err(RecordError::InvalidHeader { reason });
@@ -62,9 +64,10 @@ pub(super) fn write_run_description<W: Write + Seek>(
     Ok(())
 }
 
-/// The robot (and environment) URDF on their description topics at t = 0.
-pub(super) fn write_descriptions<W: Write + Seek>(
-    w: &mut mcap::Writer<W>,
+/// The robot (and environment) URDF on their description topics at t = 0, then the embedded
+/// meshes.
+pub(super) fn write_descriptions<S: MsgSink>(
+    w: &mut S,
     header: &RecordingHeader,
     ch: &mut Channels,
     target: &str,
@@ -74,6 +77,22 @@ pub(super) fn write_descriptions<W: Write + Seek>(
     write_msg(w, target, &mut ch.robot_description, 0, buf)?;
     if let (Some(env), Some(chan)) = (&header.env_urdf_text, ch.env_description.as_mut()) {
         cdr::encode_string(buf, env);
+        write_msg(w, target, chan, 0, buf)?;
+    }
+    for (role, chan, topic) in [
+        (
+            MeshRole::Visual,
+            ch.meshes_visual.as_mut(),
+            TOPIC_ROBOT_MESHES_VISUAL,
+        ),
+        (
+            MeshRole::Collision,
+            ch.meshes_collision.as_mut(),
+            TOPIC_ROBOT_MESHES_COLLISION,
+        ),
+    ] {
+        let Some(chan) = chan else { continue };
+        encode_pb(&scene_update(header, role, topic)?, buf, topic)?;
         write_msg(w, target, chan, 0, buf)?;
     }
     Ok(())

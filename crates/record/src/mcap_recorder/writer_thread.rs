@@ -20,7 +20,7 @@ use std::time::Duration;
 use mcap::records::MessageHeader;
 
 use super::channels::MsgSink;
-use crate::RecordError;
+use crate::{MessageTap, RecordError};
 
 /// Buffers in flight between the two threads (besides the one being filled).
 const RING: usize = 8;
@@ -60,10 +60,12 @@ pub(super) struct WriterThread<W: Write + Seek> {
 
 impl<W: Write + Seek + Send + 'static> WriterThread<W> {
     /// Moves `writer` onto a new thread. `topics` maps channel ids to topic names for errors.
+    /// Every message written is then handed to `tap`, on this thread.
     pub(super) fn spawn(
         writer: mcap::Writer<W>,
         target: &str,
         topics: Vec<(u16, &'static str)>,
+        mut tap: Option<Box<dyn MessageTap>>,
     ) -> Result<Self, RecordError> {
         let (to_writer, from_main) = sync_channel::<Batch>(RING);
         let (give_back, free) = sync_channel::<Vec<u8>>(RING + 1);
@@ -82,7 +84,14 @@ impl<W: Write + Seek + Send + 'static> WriterThread<W> {
                 let mut error = None;
                 while let Some(mut batch) = next_batch(&from_main) {
                     if error.is_none() {
-                        if let Err(e) = replay(&mut writer, &owned_target, &topics, &batch.bytes) {
+                        let replayed = replay(
+                            &mut writer,
+                            &owned_target,
+                            &topics,
+                            &batch.bytes,
+                            tap.as_deref_mut(),
+                        );
+                        if let Err(e) = replayed {
                             error = Some(e);
                             flag.store(true, Ordering::Release);
                         }
@@ -216,6 +225,7 @@ fn replay<W: Write + Seek>(
     target: &str,
     topics: &[(u16, &'static str)],
     mut bytes: &[u8],
+    mut tap: Option<&mut (dyn MessageTap + 'static)>,
 ) -> Result<(), RecordError> {
     let err = |what: &str, source| RecordError::Mcap {
         target: target.to_owned(),
@@ -239,6 +249,9 @@ fn replay<W: Write + Seek>(
                 .map_or("a message", |(_, t)| t);
             err(topic, e)
         })?;
+        if let Some(tap) = tap.as_deref_mut() {
+            tap.message(header.channel_id, header.log_time, data);
+        }
         bytes = rest;
     }
     Ok(())

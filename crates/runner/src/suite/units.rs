@@ -374,6 +374,7 @@ fn run_unit(
                 progress: None,
                 keep_trace: false,
                 prepared: None,
+                ..Default::default()
             },
         )
     });
