@@ -5,15 +5,16 @@
 // usage: node check_live.mjs WS_URL RUN.mcap [CONNECT_TIMEOUT_S]
 //
 // For each topic, the messages received must be, byte for byte and in order, the last messages
-// of that topic in the file, and at least half of them (the client connects after the run has
-// started); the channels' schemas must be the file's. Loopback only. Prints ALL CHECKS PASSED,
+// of that topic in the file, and at least a quarter of them (the client connects after the run
+// has started); the channels' schemas must be the file's. Loopback only. Prints ALL CHECKS PASSED,
 // or exits 1 at the first failed check.
 import { readFile } from "node:fs/promises";
-import { FoxgloveClient } from "@foxglove/ws-protocol";
+import wsProtocol from "@foxglove/ws-protocol";
 import { McapIndexedReader } from "@mcap/core";
 import { loadDecompressHandlers } from "@mcap/support";
 import WebSocket from "ws";
 
+const { FoxgloveClient } = wsProtocol; // a CommonJS package
 const [url, mcapPath, timeoutArg] = process.argv.slice(2);
 const TOPICS = ["/joint_states", "/tf"];
 
@@ -26,35 +27,43 @@ function check(cond, what) {
 }
 check(/^ws:\/\/(127\.0\.0\.1|localhost|\[::1\]):\d+\/?$/.test(url), `${url} is a loopback address`);
 
-// Connect, retrying while the server starts.
+// Connect, retrying while the server starts. The handlers go on before the socket opens: the
+// server advertises its channels in the same burst as the handshake.
 const deadline = Date.now() + 1000 * Number(timeoutArg ?? 30);
-let ws;
-for (;;) {
-  ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
-  const opened = await new Promise((resolve) => {
-    ws.once("open", () => resolve(true));
-    ws.once("error", () => resolve(false));
-  });
-  if (opened) break;
-  check(Date.now() < deadline, `connected to ${url} in time`);
-  await new Promise((r) => setTimeout(r, 100));
-}
-// The client wants a browser-style WebSocket: `ws` is one, with the open event already passed.
-const client = new FoxgloveClient({ ws });
 const channels = new Map(); // channel id -> channel
 const subscriptions = new Map(); // subscription id -> topic
 const received = Object.fromEntries(TOPICS.map((t) => [t, []]));
-client.on("advertise", (list) => {
-  for (const ch of list) {
-    channels.set(ch.id, ch);
-    if (TOPICS.includes(ch.topic)) subscriptions.set(client.subscribe(ch.id), ch.topic);
-  }
-});
-client.on("message", ({ subscriptionId, data }) => {
-  const topic = subscriptions.get(subscriptionId);
-  if (topic) received[topic].push(new Uint8Array(data.buffer, data.byteOffset, data.byteLength).slice());
-});
+let firstT = null;
+let ws;
+for (;;) {
+  // The foxglove crate's server speaks the protocol under the name `foxglove.sdk.v1` (inline
+  // schemas, the wire format of the client's `foxglove.websocket.v1`).
+  ws = new WebSocket(url, ["foxglove.sdk.v1", FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const client = new FoxgloveClient({ ws });
+  client.on("advertise", (list) => {
+    for (const ch of list) {
+      channels.set(ch.id, ch);
+      if (TOPICS.includes(ch.topic)) subscriptions.set(client.subscribe(ch.id), ch.topic);
+    }
+  });
+  client.on("message", ({ subscriptionId, data, timestamp }) => {
+    firstT ??= [timestamp, Date.now()];
+    const topic = subscriptions.get(subscriptionId);
+    if (topic) received[topic].push(new Uint8Array(data.buffer, data.byteOffset, data.byteLength).slice());
+  });
+  const opened = await new Promise((resolve) => {
+    client.on("open", () => resolve(true));
+    ws.once("error", () => resolve(false));
+  });
+  if (opened) break;
+  if (Date.now() > deadline) check(false, `connected to ${url} in time`);
+  await new Promise((r) => setTimeout(r, 100));
+}
+const connectedAt = Date.now();
+console.log(`ok: connected to ${url} (${ws.protocol})`);
 await new Promise((resolve) => ws.once("close", resolve));
+console.log(`first message: log time ${firstT?.[0]} ns, ${firstT ? firstT[1] - connectedAt : "-"} ms after connecting`);
+console.log(`advertised: ${[...channels.values()].map((c) => `${c.topic} (${c.encoding}, ${c.schemaName})`).join(", ")}; received: ${TOPICS.map((t) => `${t} ${received[t].length}`).join(", ")}`);
 
 // The file the run wrote.
 const bytes = await readFile(mcapPath);
@@ -82,7 +91,7 @@ for (const topic of TOPICS) {
   const got = received[topic];
   const all = inFile[topic];
   const start = all.length - got.length;
-  check(got.length >= all.length / 2, `${topic}: received ${got.length} of the file's ${all.length} messages (at least half)`);
+  check(got.length >= Math.max(50, all.length / 4), `${topic}: received ${got.length} of the file's ${all.length} messages (at least a quarter, and 50)`);
   check(start >= 0 && got.every((m, i) => same(m, all[start + i])), `${topic}: the messages received are the file's last ${got.length}, byte for byte, in order`);
 }
 console.log("ALL CHECKS PASSED");

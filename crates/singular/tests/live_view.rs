@@ -54,7 +54,8 @@ fn a_client_receives_what_the_recording_holds() {
     let out = fresh_dir().join("boundary_live.mcap");
     let _ = std::fs::remove_file(&out);
     let port = free_port();
-    let run = live_run(&out, port, "1");
+    // half of real time: most of the run is still to come once the client is connected
+    let run = live_run(&out, port, "0.5");
     let client = Command::new(node)
         .current_dir(&js)
         .arg("check_live.mjs")
