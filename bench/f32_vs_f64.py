@@ -16,13 +16,13 @@ import argparse, glob, json, subprocess, sys, tomllib
 
 
 def run(exe, scenario, label, package_path):
-    cmd = [exe, "run", scenario, "--controller", label, "--json"]
+    cmd = [exe, "run", scenario, "--controller", label, "--json", "--no-record"]
     if package_path:
         cmd += ["--package-path", package_path]
     out = subprocess.run(cmd, capture_output=True, text=True)
     if out.returncode not in (0, 2):
         raise SystemExit(f"{' '.join(cmd)}: exit {out.returncode}: {out.stderr.strip()}")
-    return json.loads(out.stdout)
+    return json.loads(out.stdout)["controllers"][0]
 
 
 def main():

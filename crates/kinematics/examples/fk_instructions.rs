@@ -22,7 +22,10 @@ use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
 use singular_model::{ModelOptions, RobotModel};
 
 fn main() {
-    let Some(n) = std::env::args().nth(1).and_then(|s| s.parse::<usize>().ok()) else {
+    let Some(n) = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse::<usize>().ok())
+    else {
         eprintln!("usage: fk_instructions N");
         std::process::exit(2)
     };

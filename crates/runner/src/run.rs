@@ -15,9 +15,11 @@ use singular_control::goal::{Reference, Trajectory};
 use singular_control::stack::{world_from_tip_at, ControlStack, StackError};
 use singular_model::{ModelOptions, RobotModel, UrdfSource};
 use singular_record::{
-    FrameEdge, LogLevel, McapOptions, McapRecorder, RecordRate, Recorder, RecordingHeader,
+    FrameEdge, LogLevel, McapOptions, McapRecorder, MessageTap, RecordRate, Recorder,
+    RecordingHeader,
 };
 
+use crate::meshes::link_meshes;
 use crate::observe::{collect_arm_contacts, RecordingSampler, StepView, SummaryObserver};
 use crate::path_metrics::PathObserver;
 use crate::scenario::{Engine, Scenario, ShapeSpec};
@@ -38,6 +40,12 @@ pub struct RunOptions<'a> {
     /// it once for all its controllers). `None`: the run prepares its own. It must come from
     /// `prepare` of the same scenario.
     pub prepared: Option<&'a Prepared>,
+    /// Makes a second reader of everything the recording writes (a live view); it gets the
+    /// messages on the recorder's writer thread, never on the control thread. Needs `out`.
+    pub tap: Option<&'a (dyn Fn() -> Box<dyn MessageTap> + Sync)>,
+    /// Pace the run against the wall clock: `f` simulated seconds per second (1 = real time).
+    /// `None`: as fast as it goes.
+    pub pace: Option<f64>,
 }
 
 impl Default for RunOptions<'_> {
@@ -48,6 +56,8 @@ impl Default for RunOptions<'_> {
             progress: None,
             keep_trace: true,
             prepared: None,
+            tap: None,
+            pace: None,
         }
     }
 }
@@ -316,13 +326,17 @@ fn open_recorder(s: &Scenario, opts: &RunOptions<'_>) -> Result<Box<dyn Recorder
         Some(hz) => RecordRate::Hz(hz),
         None => RecordRate::EveryStep,
     };
-    Ok(Box::new(McapRecorder::create(
+    let mut rec = McapRecorder::create(
         path,
         McapOptions {
             rate,
             ..Default::default()
         },
-    )?))
+    )?;
+    if let Some(make) = opts.tap {
+        rec.set_tap(make());
+    }
+    Ok(Box::new(rec))
 }
 
 /// Builds the control stack of controller `label` for the prepared scenario, starting at the
@@ -349,6 +363,7 @@ fn all_finite(v: &DVector<f64>) -> bool {
 /// the observers (summary and trace, contacts, recording sampler).
 pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOutput, RunnerError> {
     let spec = controller_spec(s, label)?;
+    check_live_options(opts)?;
     let owned;
     let p = match opts.prepared {
         Some(p) => p,
@@ -364,11 +379,41 @@ pub fn run_one(s: &Scenario, label: &str, opts: &RunOptions<'_>) -> Result<RunOu
             run.obs.summary_mut().interrupted = true;
             break;
         }
+        if let Some(f) = opts.pace {
+            pace_to(k as f64 * s.sim.dt / f, started);
+        }
         if run.step(k).is_break() {
             break;
         }
     }
     run.finish(p, started)
+}
+
+/// `--pace` is a finite number > 0, and `--live` comes with a recording.
+fn check_live_options(opts: &RunOptions<'_>) -> Result<(), RunnerError> {
+    if let Some(f) = opts.pace.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(RunnerError::Invalid {
+            field: "--pace".into(),
+            message: format!("must be a finite number > 0 (got {f})"),
+        });
+    }
+    if opts.tap.is_some() && opts.out.is_none() {
+        return Err(RunnerError::Invalid {
+            field: "--live".into(),
+            message:
+                "serves the recording as it is written, so the run must record (drop --no-record)"
+                    .into(),
+        });
+    }
+    Ok(())
+}
+
+/// Waits until the wall clock since `started` reaches `wall_s` seconds (no allocation).
+fn pace_to(wall_s: f64, started: Instant) {
+    let due = std::time::Duration::try_from_secs_f64(wall_s).unwrap_or_default();
+    if let Some(wait) = due.checked_sub(started.elapsed()) {
+        std::thread::sleep(wait);
+    }
 }
 
 /// `(scenario, label) => the controller's spec`, or an error naming the labels there are.
@@ -435,7 +480,11 @@ impl<'r> RunLoop<'r> {
         let steps = s.steps();
         let obs = SummaryObserver::new(label, steps, n, opts.keep_trace, !s.obstacles.is_empty());
         let path = PathObserver::new(stack.goal());
-        let (hdr, fixed_frames) = header(s, p, label, spec, m);
+        let (mut hdr, fixed_frames) = header(s, p, label, spec, m);
+        if opts.out.is_some() {
+            // a missing mesh stops the run here, before the recording file is created
+            hdr.meshes = link_meshes(s, p, s.mesh_embedding)?;
+        }
         let sampler = RecordingSampler::new(model, &hdr, fixed_frames, m);
         let mut recorder = open_recorder(s, opts)?;
         recorder.begin(&hdr)?;

@@ -42,7 +42,10 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         );
     }
     if !(1..=100).contains(&args.rounds) {
-        bail!("--rounds: {} is not a number of rounds in 1..=100", args.rounds);
+        bail!(
+            "--rounds: {} is not a number of rounds in 1..=100",
+            args.rounds
+        );
     }
     let (mut urdf, model) = args.flags.load_source(&args.robot, args.tip.clone())?;
     // the engine stages build the arm in rapier: resolve its collision meshes first, so that a
