@@ -276,11 +276,11 @@ pub fn compare<'py>(
     Ok((report(py, s, &runs)?, traces))
 }
 
-/// `singular suite --seed SEED --cases CASES --out OUT [--families ...]`: generates and runs
-/// the randomized benchmark (resuming the units already in `out`), writes its report into
-/// `out/report`, and returns the report (`suite.json`'s report object) as a dict.
+/// `singular suite --seed SEED --cases CASES --out OUT [--families ...] [--package-path ...]`:
+/// generates and runs the randomized benchmark (resuming the units already in `out`), writes its
+/// report into `out/report`, and returns the report (`suite.json`'s report object) as a dict.
 #[pyfunction]
-#[pyo3(signature = (seed, cases, out=None, families=None, robots=None))]
+#[pyo3(signature = (seed, cases, out=None, families=None, robots=None, package_path=None))]
 pub fn suite<'py>(
     py: Python<'py>,
     seed: u64,
@@ -288,12 +288,14 @@ pub fn suite<'py>(
     out: Option<PathBuf>,
     families: Option<Vec<String>>,
     robots: Option<PathBuf>,
+    package_path: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let args = singular_cli::suite_cmd::SuiteRunArgs {
         seed,
         cases,
         out: out.unwrap_or_else(|| PathBuf::from("out/suite")),
         families,
+        package_path,
         sweep: Vec::new(),
         no_default_sweeps: false,
         shard: None,

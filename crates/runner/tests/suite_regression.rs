@@ -17,12 +17,22 @@ fn robots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots")
 }
 
+/// The NTU arm's families (the published arms' are pinned where example-robot-data is).
+fn ntu_families() -> Vec<Family> {
+    Family::ALL
+        .iter()
+        .copied()
+        .filter(|f| !f.robot().is_published())
+        .collect()
+}
+
 fn config() -> SuiteConfig {
     SuiteConfig {
         seed: SEED,
-        cases: Family::ALL.len(),
-        families: Family::ALL.to_vec(),
+        cases: ntu_families().len(),
+        families: ntu_families(),
         robots_dir: robots(),
+        package_path: Vec::new(),
         only_cases: None,
     }
 }
@@ -37,7 +47,7 @@ fn scratch(name: &str) -> PathBuf {
 fn generation_is_fixed_by_the_seed_and_every_start_is_reachable() {
     let a = generate(&config()).expect("generate");
     let b = generate(&config()).expect("generate again");
-    assert_eq!(a.len(), Family::ALL.len());
+    assert_eq!(a.len(), ntu_families().len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.text, y.text, "{} differs between two generations", x.name);
         // the start solved by IK from the file's own text (start_on_goal)
@@ -79,7 +89,7 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
         &cases,
         &set,
         &m.units,
-        &cfg.robots_dir,
+        &cfg,
         &whole,
         Shard::ALL,
         None,
@@ -92,7 +102,7 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
         &cases,
         &set,
         &m.units,
-        &cfg.robots_dir,
+        &cfg,
         &whole,
         Shard::ALL,
         None,
@@ -115,18 +125,7 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
             index: i as u64,
             count: 3,
         };
-        let c = run_units(
-            &cases,
-            &set,
-            &m.units,
-            &cfg.robots_dir,
-            d,
-            shard,
-            None,
-            None,
-            None,
-        )
-        .expect("shard");
+        let c = run_units(&cases, &set, &m.units, &cfg, d, shard, None, None, None).expect("shard");
         sizes.push(c.ran);
     }
     assert_eq!(

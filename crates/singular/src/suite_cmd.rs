@@ -10,10 +10,11 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use singular_runner::suite::{
-    controller_set, generate, parse_sweep, read_manifest, read_results, run_units, suite_report,
-    write_manifest, write_suite_report, Case, ControllerEntry, Family, Manifest, Shard,
-    SuiteConfig, SuiteReport,
+    controller_set, generate, parse_sweep, read_manifest, read_results, robot_available, run_units,
+    suite_report, write_manifest, write_suite_report, Case, ControllerEntry, Family, Manifest,
+    Shard, SuiteConfig, SuiteReport,
 };
+use singular_runner::Engine;
 
 /// Arguments of `singular suite`.
 #[derive(Args, Debug)]
@@ -44,9 +45,15 @@ pub struct SuiteRunArgs {
     /// Output directory (suite.json, cases/, units/, report/).
     #[arg(long, default_value = "out/suite")]
     pub out: PathBuf,
-    /// Families, comma separated (default: all).
+    /// Families or groups, comma separated: family names, `ntu` (the NTU arm's families on
+    /// both engines), `ntu_ideal`, `ntu_rapier`, `published` (the UR5, Panda and xArm 7
+    /// families), `all`. Default: `ntu`, and `published` too when its robots are found.
     #[arg(long, value_delimiter = ',')]
     pub families: Option<Vec<String>>,
+    /// Directories searched for the published arms' `package://` URIs (`:`-separated), before
+    /// `ROS_PACKAGE_PATH`: e.g. example-robot-data's `cmeel.prefix/share`.
+    #[arg(long)]
+    pub package_path: Option<String>,
     /// Extra parameter grid, `kind.param=v1,v2,...` (repeatable).
     #[arg(long)]
     pub sweep: Vec<String>,
@@ -82,23 +89,68 @@ pub struct MergeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The families and sweeps of the arguments.
-fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<singular_runner::suite::Sweep>)> {
-    let families = match &a.families {
-        None => Family::ALL.to_vec(),
-        Some(names) => names
+/// The families of a name or group of `--families`.
+fn family_group(name: &str) -> Option<Vec<Family>> {
+    let ntu = |f: &Family| !f.robot().is_published();
+    let pick = |keep: &dyn Fn(&Family) -> bool| Family::ALL.iter().copied().filter(keep).collect();
+    match name {
+        "all" => Some(Family::ALL.to_vec()),
+        "ntu" => Some(pick(&ntu)),
+        "ntu_ideal" => Some(pick(&|f| ntu(f) && f.engine() == Engine::Ideal)),
+        "ntu_rapier" => Some(pick(&|f| ntu(f) && f.engine() == Engine::Rapier)),
+        "published" => Some(pick(&|f| f.robot().is_published())),
+        _ => Family::from_name(name).map(|f| vec![f]),
+    }
+}
+
+/// Said when the default families leave the published arms out.
+const NO_PUBLISHED: &str = "note: the published-arm families are left out (example-robot-data not found; pass --package-path or ROS_PACKAGE_PATH, or --families ntu to silence this)";
+
+/// The families of the arguments, in report order, each once; without `--families`, whether
+/// the published arms were left out.
+fn families(a: &SuiteRunArgs, package_path: &[PathBuf]) -> Result<(Vec<Family>, bool)> {
+    let Some(names) = &a.families else {
+        let published = family_group("published").unwrap_or_default();
+        let found = published
             .iter()
-            .map(|n| {
-                Family::from_name(n).with_context(|| {
-                    let all: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
-                    format!(
-                        "--families: unknown family \"{n}\" (families: {})",
-                        all.join(", ")
-                    )
-                })
-            })
-            .collect::<Result<_>>()?,
+            .all(|f| robot_available(*f, &a.robots, package_path));
+        let group = if found { "all" } else { "ntu" };
+        return Ok((family_group(group).unwrap_or_default(), !found));
     };
+    let mut picked = Vec::new();
+    for n in names {
+        let fams = family_group(n).with_context(|| {
+            let all: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
+            format!(
+                "--families: unknown family \"{n}\" (groups: all, ntu, ntu_ideal, ntu_rapier, published; families: {})",
+                all.join(", ")
+            )
+        })?;
+        picked.extend(fams);
+    }
+    let mut out: Vec<Family> = Family::ALL
+        .iter()
+        .copied()
+        .filter(|f| picked.contains(f))
+        .collect();
+    out.dedup();
+    Ok((out, false))
+}
+
+/// The families and sweeps of the arguments, and whether the default families left the
+/// published arms out.
+fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<singular_runner::suite::Sweep>, bool)> {
+    let package_path: Vec<PathBuf> = a
+        .package_path
+        .as_deref()
+        .map(|l| {
+            l.split(':')
+                .filter(|s| !s.trim().is_empty())
+                .map(|s| PathBuf::from(s.trim()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let (families, left_out) = families(a, &package_path)?;
     let mut sweeps = if a.no_default_sweeps {
         Vec::new()
     } else {
@@ -113,22 +165,24 @@ fn config(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<singular_runner::suite::
             cases: a.cases,
             families,
             robots_dir: a.robots.clone(),
+            package_path,
             only_cases: a.only_cases.clone(),
         },
         sweeps,
+        left_out,
     ))
 }
 
 fn headline(r: &SuiteReport) -> String {
     let mut s = format!(
-        "{:<24} {:>6} {:>14} {:>10} {:>10} {:>10} {:>9} {:>8} {:>4}\n",
-        "family", "cases", "type2 gm mm", "÷svf", "÷dls", "÷best", "win", "worst", "NaN"
+        "{:<24} {:>6} {:>14} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8} {:>4}\n",
+        "family", "cases", "type2 gm mm", "÷svf", "÷dls", "÷best", "win", "tied", "worst", "NaN"
     );
     for f in &r.families {
         if let Some(t) = f.rows.iter().find(|r| r.row == "osc_type2") {
             let p = |k: &str| t.position_ratio.get(k).copied().unwrap_or(f64::NAN);
             s += &format!(
-                "{:<24} {:>6} {:>14.3} {:>10.3} {:>10.3} {:>10.3} {:>8.0}% {:>8.2} {:>4}\n",
+                "{:<24} {:>6} {:>14.3} {:>10.3} {:>10.3} {:>10.3} {:>8.0}% {:>8.0}% {:>8.2} {:>4}\n",
                 f.family,
                 f.cases,
                 t.geomean_rms_position_mm,
@@ -136,6 +190,7 @@ fn headline(r: &SuiteReport) -> String {
                 p("osc_dls"),
                 p("best_baseline"),
                 t.win_rate * 100.0,
+                t.best_or_tied_rate * 100.0,
                 t.worst_ratio_vs_best_baseline,
                 t.nan_cases
             );
@@ -174,9 +229,12 @@ fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCo
 /// The cases, controller set and manifest of the arguments, the manifest and case files
 /// written to `a.out`.
 fn prepare(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<ControllerEntry>, Vec<Case>, Manifest)> {
-    let (cfg, sweeps) = config(a)?;
+    let (cfg, sweeps, left_out) = config(a)?;
     let set = controller_set(&sweeps)?;
     let cases = generate(&cfg)?;
+    if left_out {
+        eprintln!("{NO_PUBLISHED}");
+    }
     let manifest = Manifest::new(cfg.seed, &cfg.families, &cases, &set);
     write_manifest(&a.out, &manifest, &cases, &cfg.robots_dir)?;
     Ok((cfg, set, cases, manifest))
@@ -190,7 +248,7 @@ pub fn run_suite(a: &SuiteRunArgs, interrupt: Option<&AtomicBool>) -> Result<ser
         &cases,
         &set,
         &manifest.units,
-        &cfg.robots_dir,
+        &cfg,
         &a.out,
         Shard::ALL,
         a.only.as_deref(),
@@ -242,7 +300,7 @@ pub fn run(args: &SuiteArgs, interrupt: &AtomicBool) -> Result<ExitCode> {
         &cases,
         &set,
         &manifest.units,
-        &cfg.robots_dir,
+        &cfg,
         &a.out,
         shard,
         a.only.as_deref(),

@@ -12,8 +12,8 @@ use singular_control::goal::Trajectory;
 use singular_kinematics::{update_kinematics, KinematicsData};
 use singular_model::{ModelOptions, RobotModel, UrdfSource};
 
-use super::families::{CaseDraft, Draw, Family, GoalDraft};
-use super::geometry::ArmGeometry;
+use super::families::{CaseDraft, Draw, Family, GoalDraft, SuiteRobot};
+use super::geometry::{ArmGeometry, ReachBall};
 use super::rng::{content_id, SplitMix64};
 use crate::scenario::Scenario;
 use crate::RunnerError;
@@ -36,6 +36,9 @@ pub struct SuiteConfig {
     pub families: Vec<Family>,
     /// The repository's `robots/` directory.
     pub robots_dir: PathBuf,
+    /// Directories searched for the published arms' `package://` URIs, before
+    /// `ROS_PACKAGE_PATH` (the CLI's `--package-path`).
+    pub package_path: Vec<PathBuf>,
     /// Generate only the cases of these names (a worker running a few units); every case
     /// depends only on the seed, its family and its index, so the others are not needed.
     pub only_cases: Option<Vec<String>>,
@@ -92,11 +95,28 @@ fn case_text(name: &str, family: Family, d: &CaseDraft) -> String {
         "version = 1\nname = \"{name}\"\ndescription = \"suite case, family {}\"\n",
         family.name()
     );
-    let _ = writeln!(
-        s,
-        "[robot]\nurdf = \"{ROBOTS_PLACEHOLDER}/{}\"\n",
-        family.robot()
-    );
+    let robot = family.robot();
+    if robot.is_published() {
+        let _ = writeln!(s, "[robot]\nurdf = \"{}\"", robot.urdf());
+    } else {
+        let _ = writeln!(
+            s,
+            "[robot]\nurdf = \"{ROBOTS_PLACEHOLDER}/{}\"",
+            robot.urdf()
+        );
+    }
+    if let Some(tip) = robot.tip() {
+        let _ = writeln!(s, "tip = \"{tip}\"");
+    }
+    if !robot.lock().is_empty() {
+        let l: Vec<String> = robot
+            .lock()
+            .iter()
+            .map(|(j, v)| format!("{j} = {}", f(*v)))
+            .collect();
+        let _ = writeln!(s, "lock = {{ {} }}", l.join(", "));
+    }
+    s.push('\n');
     let q: Vec<String> = d.seed_q.iter().map(|x| f(*x)).collect();
     let _ = writeln!(
         s,
@@ -160,21 +180,98 @@ pub(crate) fn resolve(text: &str, robots_dir: &Path) -> String {
     )
 }
 
+/// Where a suite's robots are found: the robots directory and the package search path.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RobotDirs<'a> {
+    /// The repository's `robots/` directory.
+    pub robots: &'a Path,
+    /// `--package-path` directories (then `ROS_PACKAGE_PATH`).
+    pub packages: &'a [PathBuf],
+}
+
 /// Parses a case (with `controllers`, a TOML fragment of `[controllers.*]` tables) for running.
 pub(crate) fn parse_case(
     text: &str,
     controllers: &str,
-    robots_dir: &Path,
+    dirs: RobotDirs,
     path: &Path,
 ) -> Result<Scenario, RunnerError> {
-    let robots = std::fs::canonicalize(robots_dir).unwrap_or_else(|_| robots_dir.to_path_buf());
-    Scenario::from_str(&format!("{}{controllers}", resolve(text, &robots)), path)
+    let robots = std::fs::canonicalize(dirs.robots).unwrap_or_else(|_| dirs.robots.to_path_buf());
+    let mut s = Scenario::from_str(&format!("{}{controllers}", resolve(text, &robots)), path)?;
+    s.robot.package_path.extend(dirs.packages.iter().cloned());
+    Ok(s)
 }
 
-fn load(robots_dir: &Path, rel: &str) -> Result<RobotModel, RunnerError> {
-    let path = robots_dir.join(rel);
+/// `robot => its model`, the published arms resolved through the package search path; an
+/// unresolvable URI is an error naming it and `--package-path`.
+fn load(dirs: RobotDirs, robot: SuiteRobot) -> Result<RobotModel, RunnerError> {
+    let path = if robot.is_published() {
+        let search = singular_model::PackagePath::new(dirs.packages.to_vec());
+        singular_model::resolve_uri(robot.urdf(), None, &search).map_err(|m| {
+            RunnerError::Invalid {
+                field: "--package-path".into(),
+                message: format!(
+                    "the {} families need {} ({m}); install example-robot-data (pip) and pass its share directory with --package-path or ROS_PACKAGE_PATH",
+                    robot.name(),
+                    robot.urdf()
+                ),
+            }
+        })?
+    } else {
+        dirs.robots.join(robot.urdf())
+    };
     let urdf = UrdfSource::from_file(&path)?;
-    Ok(urdf.compile(&ModelOptions::default())?)
+    Ok(urdf.compile(&ModelOptions {
+        tip: robot.tip().map(str::to_string),
+        lock: robot
+            .lock()
+            .iter()
+            .map(|(j, v)| (j.to_string(), *v))
+            .collect(),
+    })?)
+}
+
+/// Whether the robot of `family` can be loaded from `dirs` (the published arms need the
+/// package path).
+pub fn robot_available(family: Family, robots_dir: &Path, package_path: &[PathBuf]) -> bool {
+    let dirs = RobotDirs {
+        robots: robots_dir,
+        packages: package_path,
+    };
+    load(dirs, family.robot()).is_ok()
+}
+
+/// A loaded suite robot: its model, the 3-1-2 geometry (NTU arms) and its reach ball.
+struct Loaded {
+    model: RobotModel,
+    geo: Option<ArmGeometry>,
+    ball: ReachBall,
+}
+
+fn load_robot(dirs: RobotDirs, robot: SuiteRobot) -> Result<Loaded, RunnerError> {
+    let model = load(dirs, robot)?;
+    if robot.is_published() {
+        let arm = match robot {
+            SuiteRobot::Ur5 => &super::published::UR5,
+            SuiteRobot::Panda => &super::published::PANDA,
+            _ => &super::published::XARM7,
+        };
+        let ball = super::published::reach_ball(&model, arm);
+        return Ok(Loaded {
+            model,
+            geo: None,
+            ball,
+        });
+    }
+    let geo = ArmGeometry::new(&model).ok_or_else(|| RunnerError::Invalid {
+        field: "robots".into(),
+        message: format!("{} is not a 3-1-2 arm", robot.urdf()),
+    })?;
+    Ok(Loaded {
+        ball: geo.ball(),
+        geo: Some(geo),
+        model,
+    })
 }
 
 /// Whether the start pose of `s` is reached by inverse kinematics from its `initial_q`.
@@ -206,15 +303,14 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
             message: "a suite needs at least one family and one case".into(),
         });
     }
-    let mut models: BTreeMap<&'static str, (RobotModel, ArmGeometry)> = BTreeMap::new();
+    let dirs = RobotDirs {
+        robots: &cfg.robots_dir,
+        packages: &cfg.package_path,
+    };
+    let mut models: BTreeMap<SuiteRobot, Loaded> = BTreeMap::new();
     for fam in &cfg.families {
-        if !models.contains_key(fam.robot()) {
-            let m = load(&cfg.robots_dir, fam.robot())?;
-            let g = ArmGeometry::new(&m).ok_or_else(|| RunnerError::Invalid {
-                field: "robots".into(),
-                message: format!("{} is not a 3-1-2 arm", fam.robot()),
-            })?;
-            models.insert(fam.robot(), (m, g));
+        if let std::collections::btree_map::Entry::Vacant(e) = models.entry(fam.robot()) {
+            e.insert(load_robot(dirs, fam.robot())?);
         }
     }
     let slots: Vec<(Family, usize, usize)> = (0..cfg.cases)
@@ -233,7 +329,8 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
     slots
         .par_iter()
         .map(|&(family, fi, index)| {
-            let (model, geo) = &models[family.robot()];
+            let loaded = &models[&family.robot()];
+            let model = &loaded.model;
             let name = format!("{}_{index:03}", family.name());
             let path = cfg
                 .robots_dir
@@ -243,14 +340,19 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
             let mut last = String::from("no usable draw");
             for attempt in 0..MAX_ATTEMPTS {
                 let stream = u64::from_str_radix(
-                    &content_id(format!("{}/{index}/{attempt}", family.name()).as_bytes())[..16],
+                    &content_id(format!("{}/{index}/{attempt}", family.draw().name()).as_bytes())
+                        [..16],
                     16,
                 )
                 .unwrap_or(fi as u64);
-                let mut draw = Draw::new(model, geo, SplitMix64::new(cfg.seed, stream));
+                let mut draw = Draw::new(
+                    model,
+                    loaded.geo.as_ref(),
+                    SplitMix64::new(cfg.seed, stream),
+                );
                 let Some(d) = draw.case(family) else { continue };
                 let text = case_text(&name, family, &d);
-                let s = match parse_case(&text, CHECK_CONTROLLER, &cfg.robots_dir, &path) {
+                let s = match parse_case(&text, CHECK_CONTROLLER, dirs, &path) {
                     Ok(s) => s,
                     Err(e) => {
                         last = e.to_string();
@@ -279,7 +381,7 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
                             message: e.to_string(),
                         }
                     })?;
-                    Some(geo.unavoidable_rms(&goal, s.sim.dt, s.steps()))
+                    Some(loaded.ball.unavoidable_rms(&goal, s.sim.dt, s.steps()))
                 } else {
                     None
                 };

@@ -11,6 +11,74 @@ use super::geometry::{tip_pose, zeros_in, ArmGeometry};
 use super::rng::SplitMix64;
 use crate::scenario::Engine;
 
+/// The arm a family runs, as the case file names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum SuiteRobot {
+    /// The NTU-like arm with ideal joints (`ntu_arm/ntu_arm_ideal.urdf`).
+    NtuIdeal,
+    /// The NTU-like arm with its elbow offset and collision geometry (`ntu_arm/ntu_arm.urdf`).
+    Ntu,
+    /// Universal Robots UR5 (example-robot-data), tip `tool0`.
+    Ur5,
+    /// Franka Emika Panda (example-robot-data), tip `panda_link8`, fingers locked open.
+    Panda,
+    /// UFACTORY xArm 7 (example-robot-data), tip `link_eef`, with its URDF joint friction.
+    Xarm7,
+}
+
+impl SuiteRobot {
+    /// Its name in tables (`robot_<name>`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SuiteRobot::NtuIdeal | SuiteRobot::Ntu => "ntu_arm",
+            SuiteRobot::Ur5 => "ur5",
+            SuiteRobot::Panda => "panda",
+            SuiteRobot::Xarm7 => "xarm7",
+        }
+    }
+
+    /// The URDF: a path relative to the robots directory, or a `package://` URI found through
+    /// the package search path (`--package-path`, `ROS_PACKAGE_PATH`).
+    pub fn urdf(self) -> &'static str {
+        match self {
+            SuiteRobot::NtuIdeal => "ntu_arm/ntu_arm_ideal.urdf",
+            SuiteRobot::Ntu => "ntu_arm/ntu_arm.urdf",
+            SuiteRobot::Ur5 => {
+                "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+            }
+            SuiteRobot::Panda => {
+                "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+            }
+            SuiteRobot::Xarm7 => {
+                "package://example-robot-data/robots/xarm_description/urdf/xarm7.urdf"
+            }
+        }
+    }
+
+    /// Whether the robot is a published arm found through the package path.
+    pub fn is_published(self) -> bool {
+        self.urdf().starts_with("package://")
+    }
+
+    /// Tip link (`None`: the end of the single chain).
+    pub fn tip(self) -> Option<&'static str> {
+        match self {
+            SuiteRobot::NtuIdeal | SuiteRobot::Ntu => None,
+            SuiteRobot::Ur5 => Some("tool0"),
+            SuiteRobot::Panda => Some("panda_link8"),
+            SuiteRobot::Xarm7 => Some("link_eef"),
+        }
+    }
+
+    /// Locked off-chain joints (rad or m).
+    pub fn lock(self) -> &'static [(&'static str, f64)] {
+        match self {
+            SuiteRobot::Panda => &[("panda_finger_joint1", 0.02), ("panda_finger_joint2", 0.02)],
+            _ => &[],
+        }
+    }
+}
+
 /// A family of cases.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Family {
@@ -35,11 +103,37 @@ pub enum Family {
     ShoulderRestRapier,
     /// Rapier: press 2–4 mm into a wall and wipe along it through the shoulder-singular point.
     ContactWipe,
+    /// [`Family::BoundaryGraze`] in rapier.
+    BoundaryGrazeRapier,
+    /// [`Family::ShoulderSpeed`] in rapier.
+    ShoulderSpeedRapier,
+    /// [`Family::Wrist`] in rapier.
+    WristRapier,
+    /// [`Family::ShoulderWrist`] in rapier.
+    ShoulderWristRapier,
+    /// [`Family::ElbowOffset`] in rapier.
+    ElbowOffsetRapier,
+    /// UR5: a chord through a wrist-singular pose (wrist_2 = 0), orientation held.
+    Ur5Wrist,
+    /// [`Family::Ur5Wrist`] in rapier.
+    Ur5WristRapier,
+    /// UR5: out past its stretched elbow (elbow = 0) and back, overshoot 0–6 cm.
+    Ur5Elbow,
+    /// [`Family::Ur5Elbow`] in rapier.
+    Ur5ElbowRapier,
+    /// Panda (fingers locked): out past its stretched elbow and back, overshoot 0–6 cm.
+    PandaElbow,
+    /// [`Family::PandaElbow`] in rapier.
+    PandaElbowRapier,
+    /// xArm 7 with its URDF joint friction: out past its stretched elbow and back.
+    Xarm7Elbow,
+    /// [`Family::Xarm7Elbow`] in rapier.
+    Xarm7ElbowRapier,
 }
 
 impl Family {
     /// Every family, in report order.
-    pub const ALL: [Family; 10] = [
+    pub const ALL: [Family; 23] = [
         Family::BoundaryRadial,
         Family::BoundaryGraze,
         Family::ShoulderRest,
@@ -50,6 +144,19 @@ impl Family {
         Family::BoundaryRadialRapier,
         Family::ShoulderRestRapier,
         Family::ContactWipe,
+        Family::BoundaryGrazeRapier,
+        Family::ShoulderSpeedRapier,
+        Family::WristRapier,
+        Family::ShoulderWristRapier,
+        Family::ElbowOffsetRapier,
+        Family::Ur5Wrist,
+        Family::Ur5WristRapier,
+        Family::Ur5Elbow,
+        Family::Ur5ElbowRapier,
+        Family::PandaElbow,
+        Family::PandaElbowRapier,
+        Family::Xarm7Elbow,
+        Family::Xarm7ElbowRapier,
     ];
 
     /// Its name in files and tables.
@@ -65,6 +172,19 @@ impl Family {
             Family::BoundaryRadialRapier => "boundary_radial_rapier",
             Family::ShoulderRestRapier => "shoulder_rest_rapier",
             Family::ContactWipe => "contact_wipe",
+            Family::BoundaryGrazeRapier => "boundary_graze_rapier",
+            Family::ShoulderSpeedRapier => "shoulder_speed_rapier",
+            Family::WristRapier => "wrist_rapier",
+            Family::ShoulderWristRapier => "shoulder_wrist_rapier",
+            Family::ElbowOffsetRapier => "elbow_offset_rapier",
+            Family::Ur5Wrist => "ur5_wrist",
+            Family::Ur5WristRapier => "ur5_wrist_rapier",
+            Family::Ur5Elbow => "ur5_elbow",
+            Family::Ur5ElbowRapier => "ur5_elbow_rapier",
+            Family::PandaElbow => "panda_elbow",
+            Family::PandaElbowRapier => "panda_elbow_rapier",
+            Family::Xarm7Elbow => "xarm7_elbow",
+            Family::Xarm7ElbowRapier => "xarm7_elbow_rapier",
         }
     }
 
@@ -73,32 +193,60 @@ impl Family {
         Family::ALL.iter().copied().find(|f| f.name() == name)
     }
 
+    /// The ideal-engine family whose cases this rapier family re-runs (the same draws, so case
+    /// `k` of both is the same path), if it is such a twin.
+    pub fn twin_of(self) -> Option<Family> {
+        Some(match self {
+            Family::BoundaryRadialRapier => Family::BoundaryRadial,
+            Family::ShoulderRestRapier => Family::ShoulderRest,
+            Family::BoundaryGrazeRapier => Family::BoundaryGraze,
+            Family::ShoulderSpeedRapier => Family::ShoulderSpeed,
+            Family::WristRapier => Family::Wrist,
+            Family::ShoulderWristRapier => Family::ShoulderWrist,
+            Family::ElbowOffsetRapier => Family::ElbowOffset,
+            Family::Ur5WristRapier => Family::Ur5Wrist,
+            Family::Ur5ElbowRapier => Family::Ur5Elbow,
+            Family::PandaElbowRapier => Family::PandaElbow,
+            Family::Xarm7ElbowRapier => Family::Xarm7Elbow,
+            _ => return None,
+        })
+    }
+
+    /// The family whose draw this one makes (itself, or the ideal family it twins).
+    pub fn draw(self) -> Family {
+        self.twin_of().unwrap_or(self)
+    }
+
     /// Engine.
     pub fn engine(self) -> Engine {
-        match self {
-            Family::BoundaryRadialRapier | Family::ShoulderRestRapier | Family::ContactWipe => {
-                Engine::Rapier
-            }
-            _ => Engine::Ideal,
+        if self == Family::ContactWipe || self.twin_of().is_some() {
+            Engine::Rapier
+        } else {
+            Engine::Ideal
         }
     }
 
-    /// URDF, relative to the robots directory.
-    pub fn robot(self) -> &'static str {
-        match self {
-            Family::ElbowOffset | Family::ContactWipe => "ntu_arm/ntu_arm.urdf",
-            _ => "ntu_arm/ntu_arm_ideal.urdf",
+    /// The arm.
+    pub fn robot(self) -> SuiteRobot {
+        match self.draw() {
+            Family::ElbowOffset | Family::ContactWipe => SuiteRobot::Ntu,
+            Family::Ur5Wrist | Family::Ur5Elbow => SuiteRobot::Ur5,
+            Family::PandaElbow => SuiteRobot::Panda,
+            Family::Xarm7Elbow => SuiteRobot::Xarm7,
+            _ => SuiteRobot::NtuIdeal,
         }
     }
 
     /// Whether the path leaves (or grazes) the workspace, so an unavoidable error is reported.
     pub fn is_boundary(self) -> bool {
         matches!(
-            self,
+            self.draw(),
             Family::BoundaryRadial
                 | Family::BoundaryGraze
-                | Family::BoundaryRadialRapier
                 | Family::ElbowOffset
+                | Family::Ur5Elbow
+                | Family::PandaElbow
+                | Family::Xarm7Elbow
         )
     }
 }
@@ -154,8 +302,8 @@ pub struct CaseDraft {
 pub struct Draw<'a> {
     /// Arm model of the family.
     pub model: &'a RobotModel,
-    /// Its geometry.
-    pub geo: &'a ArmGeometry,
+    /// Its geometry (3-1-2 arms; `None` for the published arms).
+    pub geo: Option<&'a ArmGeometry>,
     /// Random stream.
     pub rng: SplitMix64,
     kin: KinematicsData,
@@ -163,7 +311,7 @@ pub struct Draw<'a> {
 
 impl<'a> Draw<'a> {
     /// A draw on `model` from `rng`.
-    pub fn new(model: &'a RobotModel, geo: &'a ArmGeometry, rng: SplitMix64) -> Self {
+    pub fn new(model: &'a RobotModel, geo: Option<&'a ArmGeometry>, rng: SplitMix64) -> Self {
         Draw {
             model,
             geo,
@@ -172,11 +320,11 @@ impl<'a> Draw<'a> {
         }
     }
 
-    fn deg(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn deg(&mut self, lo: f64, hi: f64) -> f64 {
         self.rng.range(lo, hi).to_radians()
     }
 
-    fn sign(&mut self) -> f64 {
+    pub(super) fn sign(&mut self) -> f64 {
         if self.rng.uniform() < 0.5 {
             -1.0
         } else {
@@ -186,8 +334,8 @@ impl<'a> Draw<'a> {
 
     /// A configuration away from every singular set: shoulder and wrist factors ≥ 30 % of
     /// their amplitude, elbow in `elbow_deg`.
-    fn regular_q(&mut self, elbow_deg: (f64, f64)) -> DVector<f64> {
-        let st = &self.geo.structure;
+    fn regular_q(&mut self, geo: &ArmGeometry, elbow_deg: (f64, f64)) -> DVector<f64> {
+        let st = &geo.structure;
         loop {
             let q = DVector::from_vec(vec![
                 self.deg(-70.0, 70.0),
@@ -222,8 +370,13 @@ impl<'a> Draw<'a> {
         Some(())
     }
 
-    fn pose(&mut self, q: &DVector<f64>) -> Isometry3<f64> {
+    pub(super) fn pose(&mut self, q: &DVector<f64>) -> Isometry3<f64> {
         tip_pose(self.model, &mut self.kin, q)
+    }
+
+    /// World origin of joint `i` at the last pose (m).
+    pub(super) fn body_pos(&self, i: usize) -> Vector3<f64> {
+        self.kin.body_pos[i]
     }
 
     /// Wrist centre at the last pose (the point the two wrist axes share).
@@ -262,7 +415,7 @@ impl<'a> Draw<'a> {
         }
     }
 
-    fn perpendicular(&mut self, to: &Vector3<f64>) -> Vector3<f64> {
+    pub(super) fn perpendicular(&mut self, to: &Vector3<f64>) -> Vector3<f64> {
         loop {
             let r = self.rng.unit3();
             let p = r - to * r.dot(to);
@@ -276,7 +429,7 @@ impl<'a> Draw<'a> {
         q.iter().map(|x| x + self.deg(-4.0, 4.0)).collect()
     }
 
-    fn draft(
+    pub(super) fn draft(
         &mut self,
         q: &DVector<f64>,
         orientation: UnitQuaternion<f64>,
@@ -301,46 +454,66 @@ impl<'a> Draw<'a> {
 
     /// Draws one case of `family`, or `None` when this draw is unusable.
     pub fn case(&mut self, family: Family) -> Option<CaseDraft> {
-        match family {
-            Family::BoundaryRadial | Family::BoundaryRadialRapier => self.boundary_radial(),
-            Family::BoundaryGraze => self.boundary_graze(),
-            Family::ShoulderRest | Family::ShoulderRestRapier => self.shoulder_rest(),
-            Family::ShoulderSpeed => self.shoulder_speed(),
-            Family::Wrist => self.chord(false, true),
-            Family::ShoulderWrist => self.chord(true, true),
-            Family::ElbowOffset => self.elbow_offset(),
-            Family::ContactWipe => self.contact_wipe(),
+        let geo = self.geo;
+        match family.draw() {
+            Family::Ur5Wrist => self.published_wrist(&super::published::UR5),
+            Family::Ur5Elbow => self.published_stretch(&super::published::UR5),
+            Family::PandaElbow => self.published_stretch(&super::published::PANDA),
+            Family::Xarm7Elbow => self.published_stretch(&super::published::XARM7),
+            f => {
+                let geo = geo?;
+                match f {
+                    Family::BoundaryRadial => self.boundary_radial(geo),
+                    Family::BoundaryGraze => self.boundary_graze(geo),
+                    Family::ShoulderRest => self.shoulder_rest(geo),
+                    Family::ShoulderSpeed => self.shoulder_speed(geo),
+                    Family::Wrist => self.chord(geo, false, true),
+                    Family::ShoulderWrist => self.chord(geo, true, true),
+                    Family::ElbowOffset => self.elbow_offset(geo),
+                    _ => self.contact_wipe(geo),
+                }
+            }
         }
     }
 
-    fn boundary_radial(&mut self) -> Option<CaseDraft> {
-        let q = self.regular_q((-100.0, -40.0));
+    fn boundary_radial(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let q = self.regular_q(geo, (-100.0, -40.0));
         let t = self.pose(&q);
         let (p0, w) = (t.translation.vector, self.wrist_centre());
-        let s = self.geo.structure.shoulder_centre;
+        let s = geo.structure.shoulder_centre;
         let u = (w - s).normalize();
         let overshoot = self.rng.range(0.0, 0.08);
-        let w_out = s + u * (self.geo.wrist_reach + overshoot);
-        let p_out = p0 + (w_out - w);
+        let w_out = s + u * (geo.wrist_reach + overshoot);
+        Some(self.out_and_back(&q, t.rotation, p0, p0 + (w_out - w)))
+    }
+
+    /// `p0 → p_out → p0` at 0.6–1.2 s per leg, orientation held.
+    pub(super) fn out_and_back(
+        &mut self,
+        q: &DVector<f64>,
+        rot: UnitQuaternion<f64>,
+        p0: Vector3<f64>,
+        p_out: Vector3<f64>,
+    ) -> CaseDraft {
         let durations = vec![self.rng.range(0.6, 1.2), self.rng.range(0.6, 1.2)];
-        Some(self.draft(
-            &q,
-            t.rotation,
+        self.draft(
+            q,
+            rot,
             GoalDraft::Waypoints {
                 points: vec![p0, p_out, p0],
                 durations,
             },
-        ))
+        )
     }
 
-    fn boundary_graze(&mut self) -> Option<CaseDraft> {
-        let q = self.regular_q((-70.0, -40.0));
+    fn boundary_graze(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let q = self.regular_q(geo, (-70.0, -40.0));
         let t = self.pose(&q);
         let (p0, w) = (t.translation.vector, self.wrist_centre());
-        let s = self.geo.structure.shoulder_centre;
+        let s = geo.structure.shoulder_centre;
         let u = (w - s).normalize();
         let tangent = self.perpendicular(&u);
-        let m = s + u * (self.geo.wrist_reach + self.rng.range(-0.03, 0.03));
+        let m = s + u * (geo.wrist_reach + self.rng.range(-0.03, 0.03));
         let half = self.rng.range(0.05, 0.12);
         let b = p0 + (m - tangent * half - w);
         let c = p0 + (m + tangent * half - w);
@@ -360,15 +533,15 @@ impl<'a> Draw<'a> {
     }
 
     /// A shoulder-singular configuration (s2 = 0) with the wrist and elbow regular.
-    fn shoulder_singular_q(&mut self) -> Option<DVector<f64>> {
-        let mut q = self.regular_q((-120.0, -40.0));
-        let f = self.geo.structure.shoulder;
+    fn shoulder_singular_q(&mut self, geo: &ArmGeometry) -> Option<DVector<f64>> {
+        let mut q = self.regular_q(geo, (-120.0, -40.0));
+        let f = geo.structure.shoulder;
         self.on_zero(&mut q, 1, f)?;
         Some(q)
     }
 
-    fn shoulder_rest(&mut self) -> Option<CaseDraft> {
-        let q = self.shoulder_singular_q()?;
+    fn shoulder_rest(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let q = self.shoulder_singular_q(geo)?;
         let t = self.pose(&q);
         let p = t.translation.vector;
         let leave = self.singular_direction();
@@ -390,7 +563,7 @@ impl<'a> Draw<'a> {
         ))
     }
 
-    fn line_through(
+    pub(super) fn line_through(
         &mut self,
         q: &DVector<f64>,
         p: Vector3<f64>,
@@ -413,8 +586,8 @@ impl<'a> Draw<'a> {
         )
     }
 
-    fn shoulder_speed(&mut self) -> Option<CaseDraft> {
-        let q = self.shoulder_singular_q()?;
+    fn shoulder_speed(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let q = self.shoulder_singular_q(geo)?;
         let t = self.pose(&q);
         let dir = if self.rng.uniform() < 0.5 {
             self.singular_direction()
@@ -424,14 +597,14 @@ impl<'a> Draw<'a> {
         Some(self.line_through(&q, t.translation.vector, dir, (0.2, 0.6), t.rotation))
     }
 
-    fn chord(&mut self, shoulder: bool, wrist: bool) -> Option<CaseDraft> {
-        let mut q = self.regular_q((-120.0, -40.0));
+    fn chord(&mut self, geo: &ArmGeometry, shoulder: bool, wrist: bool) -> Option<CaseDraft> {
+        let mut q = self.regular_q(geo, (-120.0, -40.0));
         if shoulder {
-            let f = self.geo.structure.shoulder;
+            let f = geo.structure.shoulder;
             self.on_zero(&mut q, 1, f)?;
         }
         if wrist {
-            let f = self.geo.structure.wrist;
+            let f = geo.structure.wrist;
             self.on_zero(&mut q, 4, f)?;
         }
         let t = self.pose(&q);
@@ -439,12 +612,12 @@ impl<'a> Draw<'a> {
         Some(self.line_through(&q, t.translation.vector, dir, (0.1, 0.4), t.rotation))
     }
 
-    fn elbow_offset(&mut self) -> Option<CaseDraft> {
-        let mut q = self.regular_q((-60.0, -40.0));
+    fn elbow_offset(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let mut q = self.regular_q(geo, (-60.0, -40.0));
         q[3] = self.deg(-8.0, -1.0);
         let t = self.pose(&q);
         let (p, w) = (t.translation.vector, self.wrist_centre());
-        let u = (w - self.geo.structure.shoulder_centre).normalize();
+        let u = (w - geo.structure.shoulder_centre).normalize();
         let tangent = self.perpendicular(&u);
         let alpha = self.deg(30.0, 75.0);
         let len = self.rng.range(0.05, 0.12);
@@ -465,8 +638,8 @@ impl<'a> Draw<'a> {
         ))
     }
 
-    fn contact_wipe(&mut self) -> Option<CaseDraft> {
-        let q = self.shoulder_singular_q()?;
+    fn contact_wipe(&mut self, geo: &ArmGeometry) -> Option<CaseDraft> {
+        let q = self.shoulder_singular_q(geo)?;
         let t = self.pose(&q);
         let p = t.translation.vector;
         let normal = t.rotation * Vector3::x();

@@ -70,12 +70,32 @@ impl ArmGeometry {
         })
     }
 
-    /// Distance from `p` (world) to the reachable workspace, the ball ‖p − S‖ ≤ `tip_reach` (m).
+    /// The reachable workspace's bounding ball ‖p − S‖ ≤ `tip_reach`.
+    pub fn ball(&self) -> ReachBall {
+        ReachBall {
+            centre: self.structure.shoulder_centre,
+            radius: self.tip_reach,
+        }
+    }
+}
+
+/// A ball that holds every reachable tip position.
+#[derive(Debug, Clone, Copy)]
+pub struct ReachBall {
+    /// Centre (world, m).
+    pub centre: Vector3<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+impl ReachBall {
+    /// Distance from `p` (world) to the ball (m), a lower bound of its distance to the
+    /// reachable workspace.
     pub fn outside(&self, p: &Vector3<f64>) -> f64 {
-        ((p - self.structure.shoulder_centre).norm() - self.tip_reach).max(0.0)
+        ((p - self.centre).norm() - self.radius).max(0.0)
     }
 
-    /// RMS over `[0, duration)` at step `dt` of [`ArmGeometry::outside`] along the goal: no
+    /// RMS over `[0, duration)` at step `dt` of [`ReachBall::outside`] along the goal: no
     /// controller's RMS position error can be smaller.
     pub fn unavoidable_rms(&self, goal: &Goal, dt: f64, steps: usize) -> f64 {
         let mut sum = 0.0;

@@ -10,16 +10,18 @@ mod cases;
 mod families;
 mod geometry;
 mod plot;
+mod published;
 mod report;
 mod rng;
 mod units;
 
-pub use cases::{generate, Case, SuiteConfig, ROBOTS_PLACEHOLDER};
-pub use families::Family;
-pub use geometry::ArmGeometry;
+pub use cases::{generate, robot_available, Case, SuiteConfig, ROBOTS_PLACEHOLDER};
+pub use families::{Family, SuiteRobot};
+pub use geometry::{ArmGeometry, ReachBall};
 pub use report::{
-    family_markdown, suite_markdown, suite_report, write_suite_report, CaseRow, ControllerRow,
-    FamilyReport, SuiteReport, SweepReport, FAILED_ERROR, WIN_MARGIN,
+    family_markdown, groups, suite_markdown, suite_report, write_suite_report, CaseRow,
+    ControllerRow, FamilyReport, SuiteReport, SweepReport, TwinReport, FAILED_ERROR, TIE_MM,
+    WIN_MARGIN,
 };
 pub use rng::{content_id, SplitMix64};
 pub use units::{

@@ -16,6 +16,8 @@ use crate::RunnerError;
 pub const FAILED_ERROR: f64 = 1.0;
 /// "Best" means within this factor of the smallest error of the case.
 pub const WIN_MARGIN: f64 = 1.02;
+/// "Tied" also means within this distance of the better default baseline (mm).
+pub const TIE_MM: f64 = 0.1;
 
 /// One row of a family table.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -34,6 +36,14 @@ pub struct ControllerRow {
     pub orientation_ratio_vs_svf: f64,
     /// Share of the cases where this row is best or within 2 % of the best row.
     pub win_rate: f64,
+    /// Share of the cases where this row is best or tied against the better of the default
+    /// baselines `osc_svf` and `osc_dls`: within 2 % ([`WIN_MARGIN`]) or within 0.1 mm
+    /// ([`TIE_MM`]) of it, or below it.
+    #[serde(default)]
+    pub best_or_tied_rate: f64,
+    /// Largest per-case ratio against the better of `osc_svf` and `osc_dls`.
+    #[serde(default)]
+    pub worst_ratio_vs_default_baselines: f64,
     /// Largest per-case ratio against the best baseline, and its case.
     pub worst_ratio_vs_best_baseline: f64,
     /// The case of the worst ratio.
@@ -100,10 +110,121 @@ pub struct SuiteReport {
     pub units: usize,
     /// Units without a result (0 for a complete report).
     pub missing_units: usize,
-    /// Per family, then `all`, `all_ideal`, `all_rapier`.
+    /// Per family, then the unions of [`groups`] that hold a family of the suite (`all`,
+    /// `all_ideal` and `all_rapier` always).
     pub families: Vec<FamilyReport>,
     /// Sweeps.
     pub sweeps: Vec<SweepReport>,
+    /// Each rapier twin against its ideal-engine family, case by case.
+    #[serde(default)]
+    pub twins: Vec<TwinReport>,
+}
+
+/// A rapier family against the ideal-engine family it re-runs (the same paths).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TwinReport {
+    /// The rapier family.
+    pub family: String,
+    /// The ideal-engine family.
+    pub ideal: String,
+    /// Cases present in both.
+    pub cases: usize,
+    /// Per default row (`osc_type2`, `osc_svf`, `osc_dls`): the geometric mean over the cases
+    /// of rapier's RMS position error over the ideal engine's.
+    pub rapier_over_ideal: BTreeMap<String, f64>,
+    /// Per default row: the largest such ratio.
+    pub worst_rapier_over_ideal: BTreeMap<String, f64>,
+}
+
+type Member = Box<dyn Fn(&str) -> bool>;
+
+/// The report's unions of families, by name: `all`; per engine `all_ideal`, `all_rapier`;
+/// per robot set `all_ntu`, `all_ntu_ideal`, `all_ntu_rapier`, `all_published`; per published
+/// robot `robot_<name>`.
+pub fn groups() -> Vec<(String, Member)> {
+    use super::{Family, SuiteRobot};
+    let fam = |f: &str| Family::from_name(f);
+    let engine = move |e: crate::Engine| -> Member {
+        Box::new(move |f: &str| fam(f).is_some_and(|f| f.engine() == e))
+    };
+    let ntu = move |f: &str| fam(f).is_some_and(|f| !f.robot().is_published());
+    let mut out: Vec<(String, Member)> = vec![
+        ("all".into(), Box::new(|_: &str| true)),
+        ("all_ideal".into(), engine(crate::Engine::Ideal)),
+        ("all_rapier".into(), engine(crate::Engine::Rapier)),
+        ("all_ntu".into(), Box::new(ntu)),
+        (
+            "all_ntu_ideal".into(),
+            Box::new(move |f: &str| {
+                ntu(f) && fam(f).is_some_and(|f| f.engine() == crate::Engine::Ideal)
+            }),
+        ),
+        (
+            "all_ntu_rapier".into(),
+            Box::new(move |f: &str| {
+                ntu(f) && fam(f).is_some_and(|f| f.engine() == crate::Engine::Rapier)
+            }),
+        ),
+        (
+            "all_published".into(),
+            Box::new(move |f: &str| fam(f).is_some_and(|f| f.robot().is_published())),
+        ),
+    ];
+    for robot in [SuiteRobot::Ur5, SuiteRobot::Panda, SuiteRobot::Xarm7] {
+        out.push((
+            format!("robot_{}", robot.name()),
+            Box::new(move |f: &str| fam(f).is_some_and(|f| f.robot() == robot)),
+        ));
+    }
+    out
+}
+
+/// The rapier twins of `m`'s families whose ideal family is in the suite too.
+fn twin_reports(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Vec<TwinReport> {
+    let result = |case: &str, label: &str| {
+        m.units
+            .iter()
+            .find(|u| u.case == case && u.label == label)
+            .and_then(|u| results.get(&u.id))
+    };
+    let mut out = Vec::new();
+    for name in &m.families {
+        let Some(ideal) = super::Family::from_name(name).and_then(|f| f.twin_of()) else {
+            continue;
+        };
+        if !m.families.iter().any(|f| f == ideal.name()) {
+            continue;
+        }
+        let pairs: Vec<(&str, String)> = m
+            .cases
+            .iter()
+            .filter(|c| c.family == *name)
+            .filter_map(|c| {
+                let twin = c.name.replacen(name.as_str(), ideal.name(), 1);
+                m.cases
+                    .iter()
+                    .any(|d| d.name == twin)
+                    .then_some((c.name.as_str(), twin))
+            })
+            .collect();
+        let (mut mean, mut worst) = (BTreeMap::new(), BTreeMap::new());
+        for row in ["osc_type2", "osc_svf", "osc_dls"] {
+            let ratios: Vec<f64> = pairs
+                .iter()
+                .filter_map(|(r, i)| Some(pos(result(r, row)?) / pos(result(i, row)?).max(1e-12)))
+                .collect();
+            mean.insert(row.to_string(), geomean(ratios.iter().copied()));
+            worst.insert(row.to_string(), ratios.iter().copied().fold(0.0, f64::max));
+        }
+        out.push(TwinReport {
+            family: name.clone(),
+            ideal: ideal.name().to_string(),
+            cases: pairs.len(),
+            rapier_over_ideal: mean,
+            worst_rapier_over_ideal: worst,
+        });
+    }
+    out
 }
 
 fn geomean(xs: impl Iterator<Item = f64>) -> f64 {
@@ -270,6 +391,19 @@ fn family_report(
                     pc.rms_position_mm[row] <= WIN_MARGIN * best
                 })
                 .count();
+            let better_default =
+                |pc: &CaseRow| pc.rms_position_mm["osc_svf"].min(pc.rms_position_mm["osc_dls"]);
+            let tied = per_case
+                .iter()
+                .filter(|pc| {
+                    let (mine, b) = (pc.rms_position_mm[row], better_default(pc));
+                    mine <= WIN_MARGIN * b || mine <= b + TIE_MM
+                })
+                .count();
+            let worst_default = per_case
+                .iter()
+                .map(|pc| pc.rms_position_mm[row] / better_default(pc))
+                .fold(0.0, f64::max);
             let (worst, worst_case) = per_case
                 .iter()
                 .map(|pc| {
@@ -291,6 +425,8 @@ fn family_report(
                 position_ratio: ratio,
                 orientation_ratio_vs_svf: ori_ratio,
                 win_rate: wins as f64 / per_case.len().max(1) as f64,
+                best_or_tied_rate: tied as f64 / per_case.len().max(1) as f64,
+                worst_ratio_vs_default_baselines: worst_default,
                 worst_ratio_vs_best_baseline: worst,
                 worst_case,
                 nan_cases: mine.iter().filter(|(_, r)| failed(r)).count(),
@@ -381,11 +517,12 @@ pub fn suite_report(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Sui
         .iter()
         .map(|f| family_report(f, m, results, &|x| x == f))
         .collect();
-    let rapier =
-        |f: &str| super::Family::from_name(f).is_some_and(|f| f.engine() == crate::Engine::Rapier);
-    families.push(family_report("all", m, results, &|_| true));
-    families.push(family_report("all_ideal", m, results, &|f| !rapier(f)));
-    families.push(family_report("all_rapier", m, results, &|f| rapier(f)));
+    for (name, member) in groups() {
+        let present = m.families.iter().any(|f| member(f.as_str()));
+        if present || ["all", "all_ideal", "all_rapier"].contains(&name.as_str()) {
+            families.push(family_report(&name, m, results, &*member));
+        }
+    }
     SuiteReport {
         seed: m.seed,
         units: m.units.len(),
@@ -396,6 +533,7 @@ pub fn suite_report(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Sui
             .count(),
         families,
         sweeps: sweep_reports(m, results),
+        twins: twin_reports(m, results),
     }
 }
 
@@ -406,7 +544,7 @@ fn fmt_opt(x: Option<f64>, digits: usize) -> String {
 /// The markdown table of one family.
 pub fn family_markdown(f: &FamilyReport) -> String {
     let mut s = format!(
-        "### {} ({} cases, {} rejected draws{})\n\n| row | label | geomean RMS pos mm | ÷ osc_svf | ÷ osc_dls | ÷ best_dls | ÷ best_svf | ÷ best baseline | ori ÷ svf | win rate | worst ÷ best baseline (case) | NaN | limit | excess mm |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "### {} ({} cases, {} rejected draws{})\n\n| row | label | geomean RMS pos mm | ÷ osc_svf | ÷ osc_dls | ÷ best_dls | ÷ best_svf | ÷ best baseline | ori ÷ svf | win rate | best or tied | worst ÷ better default | worst ÷ best baseline (case) | NaN | limit | excess mm |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         f.family,
         f.cases,
         f.rejected_draws,
@@ -416,7 +554,7 @@ pub fn family_markdown(f: &FamilyReport) -> String {
         let p = |k: &str| r.position_ratio.get(k).copied().unwrap_or(f64::NAN);
         let _ = writeln!(
             s,
-            "| {} | `{}` | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} % | {:.2} ({}) | {} | {} | {} |",
+            "| {} | `{}` | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} % | {:.0} % | {:.2} | {:.2} ({}) | {} | {} | {} |",
             r.row,
             r.label,
             r.geomean_rms_position_mm,
@@ -427,6 +565,8 @@ pub fn family_markdown(f: &FamilyReport) -> String {
             p("best_baseline"),
             r.orientation_ratio_vs_svf,
             r.win_rate * 100.0,
+            r.best_or_tied_rate * 100.0,
+            r.worst_ratio_vs_default_baselines,
             r.worst_ratio_vs_best_baseline,
             r.worst_case,
             r.nan_cases,
@@ -440,7 +580,7 @@ pub fn family_markdown(f: &FamilyReport) -> String {
 /// The markdown of the whole report.
 pub fn suite_markdown(r: &SuiteReport) -> String {
     let mut s = format!(
-        "# Suite report (seed {}, {} units{})\n\nRatios are geometric means of per-case RMS position-error ratios; `best_dls` / `best_svf` are the sweep points with the smallest geometric-mean error in that family; the best baseline of a case is the smallest of osc_svf, osc_dls, best_dls and best_svf. A failed run counts with {} m. Win rate: best or within 2 % of the best row of the case.\n\n",
+        "# Suite report (seed {}, {} units{})\n\nRatios are geometric means of per-case RMS position-error ratios; `best_dls` / `best_svf` are the sweep points with the smallest geometric-mean error in that family; the best baseline of a case is the smallest of osc_svf, osc_dls, best_dls and best_svf. A failed run counts with {} m. Win rate: best or within 2 % of the best row of the case. Best or tied: within 2 % or 0.1 mm of the better of osc_svf and osc_dls (or below it); worst ÷ better default is the largest ratio to that baseline.\n\n",
         r.seed,
         r.units,
         if r.missing_units > 0 { format!(", **{} missing**", r.missing_units) } else { String::new() },
@@ -448,6 +588,32 @@ pub fn suite_markdown(r: &SuiteReport) -> String {
     );
     for f in &r.families {
         s += &family_markdown(f);
+        s.push('\n');
+    }
+    if !r.twins.is_empty() {
+        s += "### rapier twins (rapier RMS ÷ ideal-engine RMS on the same paths: geomean, worst)\n\n| family | ideal family | cases | osc_type2 | osc_svf | osc_dls |\n|---|---|---|---|---|---|\n";
+        for t in &r.twins {
+            let c = |row: &str| {
+                format!(
+                    "{:.3}, {:.2}",
+                    t.rapier_over_ideal.get(row).copied().unwrap_or(f64::NAN),
+                    t.worst_rapier_over_ideal
+                        .get(row)
+                        .copied()
+                        .unwrap_or(f64::NAN)
+                )
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} |",
+                t.family,
+                t.ideal,
+                t.cases,
+                c("osc_type2"),
+                c("osc_svf"),
+                c("osc_dls")
+            );
+        }
         s.push('\n');
     }
     for sw in &r.sweeps {

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::cases::{parse_case, resolve, Case};
+use super::cases::{parse_case, resolve, Case, RobotDirs, SuiteConfig};
 use super::rng::content_id;
 use crate::run::{run_one, RunOptions};
 use crate::RunnerError;
@@ -360,11 +360,11 @@ fn run_unit(
     case: &Case,
     entry: &ControllerEntry,
     unit: &WorkUnit,
-    robots_dir: &Path,
+    dirs: RobotDirs,
     interrupt: Option<&AtomicBool>,
 ) -> Option<UnitResult> {
     let path = PathBuf::from(format!("{}.toml", case.name));
-    let result = parse_case(&case.text, &entry.table(), robots_dir, &path).and_then(|s| {
+    let result = parse_case(&case.text, &entry.table(), dirs, &path).and_then(|s| {
         run_one(
             &s,
             &entry.label,
@@ -436,14 +436,15 @@ pub struct RunCounts {
 }
 
 /// Runs the units of `shard` in parallel (rayon) whose `<out>/units/<id>.json` does not exist
-/// yet, writing each result as it finishes. `only`: restrict to these ids. `progress(done,
+/// yet, writing each result as it finishes; the robots are found through `cfg`'s robots
+/// directory and package path. `only`: restrict to these ids. `progress(done,
 /// total)` is called after each unit.
 #[allow(clippy::too_many_arguments)]
 pub fn run_units(
     cases: &[Case],
     set: &[ControllerEntry],
     units: &[WorkUnit],
-    robots_dir: &Path,
+    cfg: &SuiteConfig,
     out: &Path,
     shard: Shard,
     only: Option<&[String]>,
@@ -476,7 +477,11 @@ pub fn run_units(
                     format!("unit {} names an unknown case or label", u.id),
                 ));
             };
-            if let Some(r) = run_unit(case, entry, u, robots_dir, interrupt) {
+            let dirs = RobotDirs {
+                robots: &cfg.robots_dir,
+                packages: &cfg.package_path,
+            };
+            if let Some(r) = run_unit(case, entry, u, dirs, interrupt) {
                 let json = serde_json::to_string_pretty(&r).map_err(|e| io_err(&dir, e))?;
                 write_atomic(
                     &dir.join(format!("{}.json", u.id)),
