@@ -19,6 +19,7 @@ mod quickbench_record;
 mod report;
 mod run;
 mod scenario;
+pub mod singular_lines;
 pub mod suite;
 mod trace;
 

@@ -17,12 +17,13 @@ fn robots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots")
 }
 
-/// The NTU arm's families (the published arms' are pinned where example-robot-data is).
+/// The NTU arm's torque-law families (the published arms' are pinned where example-robot-data
+/// is, the through families in their own test).
 fn ntu_families() -> Vec<Family> {
     Family::ALL
         .iter()
         .copied()
-        .filter(|f| !f.robot().is_published())
+        .filter(|f| !f.robot().is_published() && !f.velocity_level())
         .collect()
 }
 

@@ -10,9 +10,9 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use singular_runner::suite::{
-    controller_set, generate, parse_sweep, read_manifest, read_results, robot_available, run_units,
-    suite_report, write_manifest, write_suite_report, Case, ControllerEntry, Family, Manifest,
-    Shard, SuiteConfig, SuiteReport,
+    controller_set_for, generate, parse_sweep, read_manifest, read_results, robot_available,
+    run_units, suite_report, write_manifest, write_suite_report, Case, ControllerEntry, Family,
+    Manifest, Shard, SuiteConfig, SuiteReport, SuiteRobot,
 };
 use singular_runner::Engine;
 
@@ -47,7 +47,7 @@ pub struct SuiteRunArgs {
     pub out: PathBuf,
     /// Families or groups, comma separated: family names, `ntu` (the NTU arm's families on
     /// both engines), `ntu_ideal`, `ntu_rapier`, `published` (the UR5, Panda and xArm 7
-    /// families), `all`. Default: `ntu`, and `published` too when its robots are found.
+    /// families), `through` (velocity-level methods through singular poses), `all`. Default: `ntu`, and `published` too when its robots are found.
     #[arg(long, value_delimiter = ',')]
     pub families: Option<Vec<String>>,
     /// Directories searched for the published arms' `package://` URIs (`:`-separated), before
@@ -91,7 +91,9 @@ pub struct MergeArgs {
 
 /// The families of a name or group of `--families`.
 fn family_group(name: &str) -> Option<Vec<Family>> {
-    let ntu = |f: &Family| !f.robot().is_published();
+    let ntu = |f: &Family| {
+        matches!(f.robot(), SuiteRobot::NtuIdeal | SuiteRobot::Ntu) && !f.velocity_level()
+    };
     let pick = |keep: &dyn Fn(&Family) -> bool| Family::ALL.iter().copied().filter(keep).collect();
     match name {
         "all" => Some(Family::ALL.to_vec()),
@@ -99,6 +101,7 @@ fn family_group(name: &str) -> Option<Vec<Family>> {
         "ntu_ideal" => Some(pick(&|f| ntu(f) && f.engine() == Engine::Ideal)),
         "ntu_rapier" => Some(pick(&|f| ntu(f) && f.engine() == Engine::Rapier)),
         "published" => Some(pick(&|f| f.robot().is_published())),
+        "through" => Some(pick(&|f| f.velocity_level())),
         _ => Family::from_name(name).map(|f| vec![f]),
     }
 }
@@ -122,7 +125,7 @@ fn families(a: &SuiteRunArgs, package_path: &[PathBuf]) -> Result<(Vec<Family>, 
         let fams = family_group(n).with_context(|| {
             let all: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
             format!(
-                "--families: unknown family \"{n}\" (groups: all, ntu, ntu_ideal, ntu_rapier, published; families: {})",
+                "--families: unknown family \"{n}\" (groups: all, ntu, ntu_ideal, ntu_rapier, published, through; families: {})",
                 all.join(", ")
             )
         })?;
@@ -178,7 +181,7 @@ fn headline(r: &SuiteReport) -> String {
         "{:<24} {:>6} {:>14} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8} {:>4}\n",
         "family", "cases", "type2 gm mm", "÷svf", "÷dls", "÷best", "win", "tied", "worst", "NaN"
     );
-    for f in &r.families {
+    for f in r.families.iter().filter(|f| f.cases > 0) {
         if let Some(t) = f.rows.iter().find(|r| r.row == "osc_type2") {
             let p = |k: &str| t.position_ratio.get(k).copied().unwrap_or(f64::NAN);
             s += &format!(
@@ -193,6 +196,20 @@ fn headline(r: &SuiteReport) -> String {
                 t.best_or_tied_rate * 100.0,
                 t.worst_ratio_vs_best_baseline,
                 t.nan_cases
+            );
+        }
+    }
+    for t in &r.through {
+        for row in &t.rows {
+            s += &format!(
+                "{:<24} {:>6} {:>14} completed {:>4.0}%  on path {:>4.0}%  worst {:.2} mm  NaN {}\n",
+                t.family,
+                t.cases,
+                row.label,
+                row.completion_rate * 100.0,
+                row.on_path_rate * 100.0,
+                row.worst_max_path_deviation_mm,
+                row.nan_cases
             );
         }
     }
@@ -230,7 +247,7 @@ fn report_and_print(out: &Path, m: &Manifest, dirs: &[PathBuf]) -> Result<ExitCo
 /// written to `a.out`.
 fn prepare(a: &SuiteRunArgs) -> Result<(SuiteConfig, Vec<ControllerEntry>, Vec<Case>, Manifest)> {
     let (cfg, sweeps, left_out) = config(a)?;
-    let set = controller_set(&sweeps)?;
+    let set = controller_set_for(&sweeps, &cfg.families)?;
     let cases = generate(&cfg)?;
     if left_out {
         eprintln!("{NO_PUBLISHED}");

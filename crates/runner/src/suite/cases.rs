@@ -142,16 +142,21 @@ fn case_text(name: &str, family: Family, d: &CaseDraft) -> String {
             to,
             duration,
             start_time,
+            to_orientation,
         } => {
             let _ = writeln!(
                 s,
-                "[goal]\nkind = \"line\"\nfrom = {}\nto = {}\nduration = {}\nstart_time = {}\norientation = {}\n",
+                "[goal]\nkind = \"line\"\nfrom = {}\nto = {}\nduration = {}\nstart_time = {}\norientation = {}",
                 v3(from),
                 v3(to),
                 f(*duration),
                 f(*start_time),
                 quat(&d.orientation)
             );
+            if let Some(r) = to_orientation {
+                let _ = writeln!(s, "to_orientation = {}", quat(r));
+            }
+            s.push('\n');
         }
     }
     if let Some(w) = &d.wall {
@@ -241,11 +246,12 @@ pub fn robot_available(family: Family, robots_dir: &Path, package_path: &[PathBu
     load(dirs, family.robot()).is_ok()
 }
 
-/// A loaded suite robot: its model, the 3-1-2 geometry (NTU arms) and its reach ball.
+/// A loaded suite robot: its model, the 3-1-2 geometry (NTU arms) and its reach ball (the
+/// arms of boundary families).
 struct Loaded {
     model: RobotModel,
     geo: Option<ArmGeometry>,
-    ball: ReachBall,
+    ball: Option<ReachBall>,
 }
 
 fn load_robot(dirs: RobotDirs, robot: SuiteRobot) -> Result<Loaded, RunnerError> {
@@ -260,16 +266,19 @@ fn load_robot(dirs: RobotDirs, robot: SuiteRobot) -> Result<Loaded, RunnerError>
         return Ok(Loaded {
             model,
             geo: None,
-            ball,
+            ball: Some(ball),
         });
     }
-    let geo = ArmGeometry::new(&model).ok_or_else(|| RunnerError::Invalid {
-        field: "robots".into(),
-        message: format!("{} is not a 3-1-2 arm", robot.urdf()),
-    })?;
+    let geo = ArmGeometry::new(&model);
+    if geo.is_none() && robot != SuiteRobot::Puma560 {
+        return Err(RunnerError::Invalid {
+            field: "robots".into(),
+            message: format!("{} is not a 3-1-2 arm", robot.urdf()),
+        });
+    }
     Ok(Loaded {
-        ball: geo.ball(),
-        geo: Some(geo),
+        ball: geo.as_ref().map(ArmGeometry::ball),
+        geo,
         model,
     })
 }
@@ -372,19 +381,20 @@ pub fn generate(cfg: &SuiteConfig) -> Result<Vec<Case>, RunnerError> {
                         continue;
                     }
                 };
-                let unavoidable_rms = if family.is_boundary() {
-                    let mut kin = KinematicsData::new(model);
-                    update_kinematics(model, &mut kin, &p.q0, &DVector::zeros(model.dof()));
-                    let goal = s.goal.build(model, &kin.world_from_tip).map_err(|e| {
-                        RunnerError::Invalid {
-                            field: format!("suite case {name}"),
-                            message: e.to_string(),
-                        }
-                    })?;
-                    Some(loaded.ball.unavoidable_rms(&goal, s.sim.dt, s.steps()))
-                } else {
-                    None
-                };
+                let unavoidable_rms =
+                    if let (true, Some(ball)) = (family.is_boundary(), &loaded.ball) {
+                        let mut kin = KinematicsData::new(model);
+                        update_kinematics(model, &mut kin, &p.q0, &DVector::zeros(model.dof()));
+                        let goal = s.goal.build(model, &kin.world_from_tip).map_err(|e| {
+                            RunnerError::Invalid {
+                                field: format!("suite case {name}"),
+                                message: e.to_string(),
+                            }
+                        })?;
+                        Some(ball.unavoidable_rms(&goal, s.sim.dt, s.steps()))
+                    } else {
+                        None
+                    };
                 return Ok(Case {
                     name,
                     family,

@@ -10,6 +10,7 @@ use singular_model::RobotModel;
 use super::geometry::{tip_pose, zeros_in, ArmGeometry};
 use super::rng::SplitMix64;
 use crate::scenario::Engine;
+use crate::singular_lines::SingularSet;
 
 /// The arm a family runs, as the case file names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -24,6 +25,8 @@ pub enum SuiteRobot {
     Panda,
     /// UFACTORY xArm 7 (example-robot-data), tip `link_eef`, with its URDF joint friction.
     Xarm7,
+    /// The PUMA 560 (`puma560/puma560.urdf`).
+    Puma560,
 }
 
 impl SuiteRobot {
@@ -34,6 +37,7 @@ impl SuiteRobot {
             SuiteRobot::Ur5 => "ur5",
             SuiteRobot::Panda => "panda",
             SuiteRobot::Xarm7 => "xarm7",
+            SuiteRobot::Puma560 => "puma560",
         }
     }
 
@@ -43,6 +47,7 @@ impl SuiteRobot {
         match self {
             SuiteRobot::NtuIdeal => "ntu_arm/ntu_arm_ideal.urdf",
             SuiteRobot::Ntu => "ntu_arm/ntu_arm.urdf",
+            SuiteRobot::Puma560 => "puma560/puma560.urdf",
             SuiteRobot::Ur5 => {
                 "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
             }
@@ -63,7 +68,7 @@ impl SuiteRobot {
     /// Tip link (`None`: the end of the single chain).
     pub fn tip(self) -> Option<&'static str> {
         match self {
-            SuiteRobot::NtuIdeal | SuiteRobot::Ntu => None,
+            SuiteRobot::NtuIdeal | SuiteRobot::Ntu | SuiteRobot::Puma560 => None,
             SuiteRobot::Ur5 => Some("tool0"),
             SuiteRobot::Panda => Some("panda_link8"),
             SuiteRobot::Xarm7 => Some("link_eef"),
@@ -129,11 +134,17 @@ pub enum Family {
     Xarm7Elbow,
     /// [`Family::Xarm7Elbow`] in rapier.
     Xarm7ElbowRapier,
+    /// Velocity-level methods on lines exactly through a PUMA 560 wrist-singular pose (q5 = 0).
+    ThroughPumaWrist,
+    /// The same through an NTU-arm wrist-singular pose (c5 = 0).
+    ThroughNtuWrist,
+    /// The same through an NTU-arm shoulder-singular pose (s2 = 0).
+    ThroughNtuShoulder,
 }
 
 impl Family {
     /// Every family, in report order.
-    pub const ALL: [Family; 23] = [
+    pub const ALL: [Family; 25] = [
         Family::BoundaryRadial,
         Family::BoundaryGraze,
         Family::ShoulderRest,
@@ -157,6 +168,8 @@ impl Family {
         Family::PandaElbowRapier,
         Family::Xarm7Elbow,
         Family::Xarm7ElbowRapier,
+        Family::ThroughPumaWrist,
+        Family::ThroughNtuShoulder,
     ];
 
     /// Its name in files and tables.
@@ -185,6 +198,9 @@ impl Family {
             Family::PandaElbowRapier => "panda_elbow_rapier",
             Family::Xarm7Elbow => "xarm7_elbow",
             Family::Xarm7ElbowRapier => "xarm7_elbow_rapier",
+            Family::ThroughPumaWrist => "through_puma_wrist",
+            Family::ThroughNtuWrist => "through_ntu_wrist",
+            Family::ThroughNtuShoulder => "through_ntu_shoulder",
         }
     }
 
@@ -233,8 +249,23 @@ impl Family {
             Family::Ur5Wrist | Family::Ur5Elbow => SuiteRobot::Ur5,
             Family::PandaElbow => SuiteRobot::Panda,
             Family::Xarm7Elbow => SuiteRobot::Xarm7,
+            Family::ThroughPumaWrist => SuiteRobot::Puma560,
             _ => SuiteRobot::NtuIdeal,
         }
+    }
+
+    /// Whether the family runs the velocity-level methods and is judged by its path
+    /// ([`super::through`]) rather than by the torque laws' timed error.
+    pub fn velocity_level(self) -> bool {
+        matches!(
+            self,
+            Family::ThroughPumaWrist | Family::ThroughNtuWrist | Family::ThroughNtuShoulder
+        )
+    }
+
+    /// Whether a controller of `kind` runs on this family's cases.
+    pub fn runs(self, kind: &str) -> bool {
+        super::through::THROUGH_KINDS.contains(&kind) == self.velocity_level()
     }
 
     /// Whether the path leaves (or grazes) the workspace, so an unavoidable error is reported.
@@ -271,6 +302,9 @@ pub enum GoalDraft {
         duration: f64,
         /// Hold before (s).
         start_time: f64,
+        /// End orientation (world_from_tip), interpolated from the case's orientation; `None`:
+        /// held.
+        to_orientation: Option<UnitQuaternion<f64>>,
     },
 }
 
@@ -460,6 +494,18 @@ impl<'a> Draw<'a> {
             Family::Ur5Elbow => self.published_stretch(&super::published::UR5),
             Family::PandaElbow => self.published_stretch(&super::published::PANDA),
             Family::Xarm7Elbow => self.published_stretch(&super::published::XARM7),
+            Family::ThroughPumaWrist => self.through(SingularSet::Joint {
+                index: 4,
+                value: 0.0,
+            }),
+            Family::ThroughNtuWrist => {
+                let value = self.sign() * std::f64::consts::FRAC_PI_2;
+                self.through(SingularSet::Joint { index: 4, value })
+            }
+            Family::ThroughNtuShoulder => self.through(SingularSet::Joint {
+                index: 1,
+                value: 0.0,
+            }),
             f => {
                 let geo = geo?;
                 match f {
@@ -582,6 +628,7 @@ impl<'a> Draw<'a> {
                 to: p + dir * half,
                 duration,
                 start_time: 0.2,
+                to_orientation: None,
             },
         )
     }

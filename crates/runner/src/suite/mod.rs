@@ -13,6 +13,7 @@ mod plot;
 mod published;
 mod report;
 mod rng;
+mod through;
 mod units;
 
 pub use cases::{generate, robot_available, Case, SuiteConfig, ROBOTS_PLACEHOLDER};
@@ -24,8 +25,12 @@ pub use report::{
     WIN_MARGIN,
 };
 pub use rng::{content_id, SplitMix64};
+pub use through::{
+    through_markdown, through_reports, ThroughReport, ThroughRow, ON_PATH, THROUGH_KINDS,
+    THROUGH_TAIL,
+};
 pub use units::{
-    controller_set, default_sweeps, parse_sweep, read_manifest, read_results, run_units,
-    work_units, write_manifest, ControllerEntry, Manifest, ManifestCase, RunCounts, Shard, Sweep,
-    UnitResult, WorkUnit,
+    controller_set, controller_set_for, default_sweeps, parse_sweep, read_manifest, read_results,
+    run_units, work_units, write_manifest, ControllerEntry, Manifest, ManifestCase, RunCounts,
+    Shard, Sweep, UnitResult, WorkUnit,
 };

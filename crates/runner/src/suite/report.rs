@@ -118,6 +118,9 @@ pub struct SuiteReport {
     /// Each rapier twin against its ideal-engine family, case by case.
     #[serde(default)]
     pub twins: Vec<TwinReport>,
+    /// The through-singularity families (velocity-level methods, judged by the path).
+    #[serde(default)]
+    pub through: Vec<super::through::ThroughReport>,
 }
 
 /// A rapier family against the ideal-engine family it re-runs (the same paths).
@@ -512,15 +515,18 @@ fn sweep_reports(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Vec<Sw
 
 /// The report of `m` from `results` (units without a result are left out and counted).
 pub fn suite_report(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> SuiteReport {
+    let torque = |f: &str| !super::Family::from_name(f).is_some_and(|f| f.velocity_level());
     let mut families: Vec<FamilyReport> = m
         .families
         .iter()
+        .filter(|f| torque(f))
         .map(|f| family_report(f, m, results, &|x| x == f))
         .collect();
     for (name, member) in groups() {
+        let member = move |f: &str| torque(f) && member(f);
         let present = m.families.iter().any(|f| member(f.as_str()));
         if present || ["all", "all_ideal", "all_rapier"].contains(&name.as_str()) {
-            families.push(family_report(&name, m, results, &*member));
+            families.push(family_report(&name, m, results, &member));
         }
     }
     SuiteReport {
@@ -534,6 +540,7 @@ pub fn suite_report(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Sui
         families,
         sweeps: sweep_reports(m, results),
         twins: twin_reports(m, results),
+        through: super::through::through_reports(m, results),
     }
 }
 
@@ -590,6 +597,7 @@ pub fn suite_markdown(r: &SuiteReport) -> String {
         s += &family_markdown(f);
         s.push('\n');
     }
+    s += &super::through::through_markdown(&r.through);
     if !r.twins.is_empty() {
         s += "### rapier twins (rapier RMS ÷ ideal-engine RMS on the same paths: geomean, worst)\n\n| family | ideal family | cases | osc_type2 | osc_svf | osc_dls |\n|---|---|---|---|---|---|\n";
         for t in &r.twins {
@@ -658,6 +666,14 @@ pub fn write_suite_report(dir: &Path, r: &SuiteReport) -> Result<Vec<PathBuf>, R
         files.push(p);
         let p = dir.join(format!("{}.md", f.family));
         write_atomic(&p, family_markdown(f).as_bytes())?;
+        files.push(p);
+    }
+    if !r.through.is_empty() {
+        let p = dir.join("through.json");
+        write_atomic(&p, json(&r.through).as_bytes())?;
+        files.push(p);
+        let p = dir.join("through.md");
+        write_atomic(&p, super::through::through_markdown(&r.through).as_bytes())?;
         files.push(p);
     }
     files.extend(super::plot::write_plots(dir, r)?);

@@ -139,6 +139,28 @@ pub fn controller_set(sweeps: &[Sweep]) -> Result<Vec<ControllerEntry>, RunnerEr
     Ok(out)
 }
 
+/// The controllers of a suite of `families`: [`controller_set`], then, when a family runs the
+/// velocity-level methods, `sc_adjoint`, `dls` and `svf` with default parameters.
+pub fn controller_set_for(
+    sweeps: &[Sweep],
+    families: &[super::Family],
+) -> Result<Vec<ControllerEntry>, RunnerError> {
+    let mut out = controller_set(sweeps)?;
+    if families.iter().any(|f| f.velocity_level()) {
+        out.extend(
+            super::through::THROUGH_KINDS
+                .iter()
+                .map(|k| ControllerEntry {
+                    label: k.to_string(),
+                    toml: format!("kind = \"{k}\"\n"),
+                    kind: k.to_string(),
+                    sweep: None,
+                }),
+        );
+    }
+    Ok(out)
+}
+
 /// One case under one controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorkUnit {
@@ -150,16 +172,19 @@ pub struct WorkUnit {
     pub label: String,
 }
 
-/// Every unit of the suite, case-major, controllers in set order.
+/// Every unit of the suite, case-major, controllers in set order (each case under the
+/// controllers its family runs).
 pub fn work_units(cases: &[Case], set: &[ControllerEntry]) -> Vec<WorkUnit> {
     cases
         .iter()
         .flat_map(|c| {
-            set.iter().map(move |e| WorkUnit {
-                id: content_id(format!("{}{}", c.text, e.table()).as_bytes()),
-                case: c.name.clone(),
-                label: e.label.clone(),
-            })
+            set.iter()
+                .filter(|e| c.family.runs(&e.kind))
+                .map(move |e| WorkUnit {
+                    id: content_id(format!("{}{}", c.text, e.table()).as_bytes()),
+                    case: c.name.clone(),
+                    label: e.label.clone(),
+                })
         })
         .collect()
 }
