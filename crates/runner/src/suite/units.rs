@@ -98,6 +98,16 @@ pub struct ControllerEntry {
 }
 
 impl ControllerEntry {
+    /// `kind` with its default parameters, labelled by its kind.
+    pub fn default_of(kind: &str) -> Self {
+        ControllerEntry {
+            label: kind.to_string(),
+            toml: format!("kind = \"{kind}\"\n"),
+            kind: kind.to_string(),
+            sweep: None,
+        }
+    }
+
     /// The `[controllers."label"]` table.
     pub fn table(&self) -> String {
         format!("\n[controllers.\"{}\"]\n{}", self.label, self.toml)
@@ -109,12 +119,7 @@ impl ControllerEntry {
 pub fn controller_set(sweeps: &[Sweep]) -> Result<Vec<ControllerEntry>, RunnerError> {
     let mut out: Vec<ControllerEntry> = ["osc_type2", "osc_svf", "osc_dls"]
         .iter()
-        .map(|k| ControllerEntry {
-            label: k.to_string(),
-            toml: format!("kind = \"{k}\"\n"),
-            kind: k.to_string(),
-            sweep: None,
-        })
+        .map(|k| ControllerEntry::default_of(k))
         .collect();
     for sw in sweeps {
         for v in &sw.values {
@@ -150,12 +155,7 @@ pub fn controller_set_for(
         out.extend(
             super::through::THROUGH_KINDS
                 .iter()
-                .map(|k| ControllerEntry {
-                    label: k.to_string(),
-                    toml: format!("kind = \"{k}\"\n"),
-                    kind: k.to_string(),
-                    sweep: None,
-                }),
+                .map(|k| ControllerEntry::default_of(k)),
         );
     }
     Ok(out)
