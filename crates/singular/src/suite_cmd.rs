@@ -199,7 +199,7 @@ fn headline(r: &SuiteReport) -> String {
             );
         }
     }
-    for t in &r.through {
+    for t in r.through.iter().filter(|t| t.cases > 0) {
         for row in &t.rows {
             s += &format!(
                 "{:<24} {:>6} {:>14} completed {:>4.0}%  on path {:>4.0}%  worst {:.2} mm  NaN {}\n",
