@@ -126,7 +126,7 @@ fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
             let ctrl = spec.build(&model).unwrap();
             let mut stack = ControlStack::new(&model, ctrl, goal.clone(), 1e-3).unwrap();
             let states: Vec<_> = (0..1000).map(|k| path(k, 1000)).collect();
-            let mut seen = [false; 10];
+            let mut seen = [false; Status::ALL.len()];
             let ((), n) = armed(|| {
                 for (k, (q, qd)) in states.iter().enumerate() {
                     let sol = stack.tick(k as f64 * 1e-3, q, qd);

@@ -262,7 +262,8 @@ fn status_names_and_mode_changes() {
             "self_motion",
             "escape_through",
             "boundary_motion",
-            "invalid_input"
+            "invalid_input",
+            "reflect"
         ]
     );
     for (i, s) in Status::ALL.iter().enumerate() {

@@ -54,11 +54,15 @@ pub enum Status {
     BoundaryMotion,
     /// The inputs (q, q̇, J, goal) were not finite or had the wrong size: zero command.
     InvalidInput,
+    /// SC natural motion with the end effector moving against the command: after crossing
+    /// the singular set with the sign held, the end effector retraces its way (the paper's
+    /// reflection at the singular set).
+    Reflect,
 }
 
 impl Status {
     /// Every status, in declaration order.
-    pub const ALL: [Status; 10] = [
+    pub const ALL: [Status; 11] = [
         Status::Tracking,
         Status::NearSingular,
         Status::Saturated,
@@ -69,6 +73,7 @@ impl Status {
         Status::EscapeThrough,
         Status::BoundaryMotion,
         Status::InvalidInput,
+        Status::Reflect,
     ];
 
     /// Stable snake-case name, e.g. `"boundary_fold_back"`.
@@ -84,6 +89,7 @@ impl Status {
             Status::EscapeThrough => "escape_through",
             Status::BoundaryMotion => "boundary_motion",
             Status::InvalidInput => "invalid_input",
+            Status::Reflect => "reflect",
         }
     }
 
@@ -100,6 +106,7 @@ impl Status {
             Status::EscapeThrough => 7,
             Status::BoundaryMotion => 8,
             Status::InvalidInput => 9,
+            Status::Reflect => 10,
         }
     }
 

@@ -19,12 +19,13 @@ mod quickbench_record;
 mod report;
 mod run;
 mod scenario;
+pub mod singular_lines;
 pub mod suite;
 mod trace;
 
 pub use compare::{compare, CompareOutput};
 pub use disk::{available_bytes, bytes_per_sample, check_recording_fits};
-pub use expect::check_expectations;
+pub use expect::{check_expectations, status_last_seen, status_time};
 pub use map::{write_map, MapMeasure, MapRequest, MapStats};
 pub use meshes::{link_meshes, MeshEmbedding};
 pub use observe::{collect_arm_contacts, RecordingSampler, StepView};

@@ -105,6 +105,9 @@ impl SummaryObserver {
             });
         }
         let s = &mut self.acc.summary;
+        if status == singular_control::solution::Status::SelfMotion {
+            s.self_motion_time += dt;
+        }
         if sol.kind == CommandKind::JointTorque {
             for (c, joint) in sol.command.iter().zip(model.joints()) {
                 s.max_torque = s.max_torque.max(c.abs().min(joint.limits.effort));

@@ -732,5 +732,6 @@ pub fn is_handling(status: singular_control::solution::Status) -> bool {
             | SelfMotion
             | EscapeThrough
             | BoundaryMotion
+            | Reflect
     )
 }

@@ -116,6 +116,9 @@ pub struct RunSummary {
     /// First time (s) the tip was within 1 mm of the path's end having passed the rest of it,
     /// or null.
     pub completion_time: Option<f64>,
+    /// Time (s) the controller reported `self_motion` (joints moving, the tip held): the time
+    /// the path's completion may take beyond the goal's end.
+    pub self_motion_time: f64,
 }
 
 /// Accumulates the summary while the run goes (no allocation per step except mode changes).
@@ -163,6 +166,7 @@ impl SummaryAccumulator {
                 max_path_orientation_deviation: 0.0,
                 path_completion: 0.0,
                 completion_time: None,
+                self_motion_time: 0.0,
             },
         }
     }

@@ -82,6 +82,20 @@ pub struct ScAdjointParams {
     /// short of the singular set; faded, the arm passes through. Off: the exact law (the tip
     /// direction equals the command's to round-off, also near the singular set). Default true.
     pub fade_residue: bool,
+    /// Self-motion at the velocity bound: when the natural law stalls the end effector (EE
+    /// speed ratio below `self_motion_ratio`) with σ̃_min below `vicinity/10`, the joints move
+    /// along the null vector ṽ_n alone, `q̇ = sign(a·c_n)·q̇_max·ṽ_n` (the sign of the natural
+    /// law's own ṽ_n component), so the self-motion keeps its full speed until it has turned
+    /// the blocked direction into a feasible one (the command then lies in range J and the
+    /// cancelled form passes). Off: the natural law as published (its self-motion slows as the
+    /// blocked component shrinks). Default false (measured on random lines through the PUMA
+    /// and NTU singular poses it did not complete more of them).
+    pub null_self_motion: bool,
+    /// Self-motion ends: once a vicinity episode's self-motion has moved the joints this far
+    /// (rad, joint-space path length), the motion resumes along the path in the cancelled form
+    /// (the feasible part of the command followed, the blocked part faded) until the vicinity
+    /// is left. A wrist flip needs at most π. `inf` = never. Default 3.6 [STAND-IN].
+    pub self_motion_budget: f64,
     /// Task rows (the task Jacobian must be square). Default `full`.
     pub task: TaskSelection,
 }
@@ -102,6 +116,8 @@ impl Default for ScAdjointParams {
             singular_floor: 1e-10,
             gain: 20.0,
             fade_residue: true,
+            null_self_motion: false,
+            self_motion_budget: 3.6,
             task: TaskSelection::Full,
         }
     }
@@ -132,6 +148,7 @@ impl ScAdjointParams {
         non_negative("self_motion_ratio", self.self_motion_ratio)?;
         non_negative("singular_floor", self.singular_floor)?;
         non_negative("gain", self.gain)?;
+        non_negative("self_motion_budget", self.self_motion_budget)?;
         Ok(())
     }
 }
@@ -161,6 +178,11 @@ pub struct ScState {
     pub a_cancel: f64,
     /// Branch of the last step.
     pub branch: ScBranch,
+    /// Joint-space path length (rad) of the self-motion in the current vicinity episode.
+    pub self_motion_path: f64,
+    /// The self-motion used up its budget: the cancelled form is used until the vicinity is
+    /// left.
+    pub resumed: bool,
 }
 
 /// The `sc_adjoint` method (square task Jacobians only).
@@ -287,6 +309,8 @@ impl VelocityMethod for ScAdjoint {
             ScBranch::Natural => {
                 if out.speed_ratio < self.params.self_motion_ratio {
                     Status::SelfMotion
+                } else if out.reflecting {
+                    Status::Reflect
                 } else {
                     Status::NearSingular
                 }
@@ -316,6 +340,12 @@ impl VelocityMethod for ScAdjoint {
                 }
             }
         };
+        if sol.status == Status::SelfMotion {
+            self.state.self_motion_path += sol.command.norm() * input.ctx.dt.abs();
+            if self.params.cancel && self.state.self_motion_path > self.params.self_motion_budget {
+                self.state.resumed = true;
+            }
+        }
         if out.capped && out.branch == ScBranch::Regular {
             d.saturated = true;
         }

@@ -37,6 +37,9 @@ pub struct ScOutput {
     pub singular_fraction: f64,
     /// The b rule was capped by q̇_max.
     pub capped: bool,
+    /// Natural form with `a·sign(det Ĵ) < 0`: the end effector moves against the command
+    /// (it retraces its way after crossing the singular set with `a` held).
+    pub reflecting: bool,
 }
 
 fn sign_or(x: f64, fallback: f64) -> f64 {
@@ -109,11 +112,14 @@ pub fn solve(
         }
     } else if smin < params.vicinity {
         state.in_vicinity = true;
+        state.resumed = false;
+        state.self_motion_path = 0.0;
         state.a = sign_or(det, sign_or(state.a, 1.0));
         state.branch = ScBranch::Regular;
     }
     if !state.in_vicinity {
         state.a = sign_or(det, sign_or(state.a, 1.0));
+        state.resumed = false;
     }
     if !(vr > 1e-300) || !(xnorm > 1e-300) || n == 0 {
         out.branch = if state.in_vicinity {
@@ -146,7 +152,7 @@ pub fn solve(
     out.singular_fraction = sing2.sqrt() / xnorm;
     let branch = if !state.in_vicinity {
         ScBranch::Regular
-    } else if params.cancel && out.singular_fraction <= params.range_tolerance {
+    } else if params.cancel && (state.resumed || out.singular_fraction <= params.range_tolerance) {
         ScBranch::Cancelled
     } else {
         ScBranch::Natural
@@ -216,6 +222,20 @@ pub fn solve(
             out.speed_scale = a * b;
             out.speed_ratio = (b * det_hat.abs() / vr).min(1.0);
             out.phi = det;
+            out.reflecting = a * det_hat < 0.0;
+            // self-motion at the velocity bound along the null vector
+            if params.null_self_motion
+                && out.speed_ratio < params.self_motion_ratio
+                && smin < 0.1 * params.vicinity
+                && n > 0
+                && c[n - 1] != 0.0
+            {
+                let sgn = sign_or(a * s * c[n - 1], 1.0);
+                for r in 0..n {
+                    qd[r] = sgn * q_max * svd.v[(r, n - 1)];
+                }
+                out.capped = true;
+            }
         }
         ScBranch::Cancelled => {
             // ŵ = (det D / v_r) ψ J̃⁻¹ ẋ̃ (= adj(Ĵ) û / φ), modes below the floor dropped; its

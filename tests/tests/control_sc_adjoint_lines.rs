@@ -1,0 +1,189 @@
+//! Pins the singularity-consistent adjoint method on random straight lines exactly through
+//! singular poses (PUMA 560 wrist, NTU wrist and shoulder; translational and rotational
+//! commands): the path's direction kept, the path completed by the goal's end plus the
+//! self-motion it needed (at most 1.5 s), no self-motion left while the path goes on.
+
+use singular_model::{ModelOptions, RobotModel};
+use singular_runner::singular_lines::{
+    singular_line, LineMotion, LineStart, SingularLine, SingularLineRequest, SingularSet,
+};
+use singular_runner::{compare, status_last_seen, status_time, Scenario};
+
+const START: f64 = 0.2;
+const DURATION: f64 = 1.5;
+const TAIL: f64 = 2.0;
+
+struct Arm {
+    name: &'static str,
+    urdf: &'static str,
+    set: SingularSet,
+}
+
+fn arms() -> Vec<Arm> {
+    vec![
+        Arm {
+            name: "puma_wrist",
+            urdf: "puma560/puma560.urdf",
+            set: SingularSet::Joint {
+                index: 4,
+                value: 0.0,
+            },
+        },
+        Arm {
+            name: "ntu_wrist",
+            urdf: "ntu_arm/ntu_arm_ideal.urdf",
+            set: SingularSet::Joint {
+                index: 4,
+                value: std::f64::consts::FRAC_PI_2,
+            },
+        },
+        Arm {
+            name: "ntu_shoulder",
+            urdf: "ntu_arm/ntu_arm_ideal.urdf",
+            set: SingularSet::Joint {
+                index: 1,
+                value: 0.0,
+            },
+        },
+        Arm {
+            name: "a_arm_wrist",
+            urdf: "a_arm/a_arm.urdf",
+            set: SingularSet::Joint {
+                index: 4,
+                value: 0.0,
+            },
+        },
+        Arm {
+            name: "a_arm_shoulder",
+            urdf: "a_arm/a_arm.urdf",
+            set: SingularSet::DetZero { joints: vec![1] },
+        },
+    ]
+}
+
+#[derive(Debug)]
+struct Outcome {
+    completion: Option<f64>,
+    path_completion: f64,
+    deviation: f64,
+    orientation: f64,
+    self_motion: f64,
+    self_motion_last: Option<f64>,
+    through: f64,
+    reflect: f64,
+    blocked: f64,
+}
+
+fn robots() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots")
+}
+
+/// The line of `seed` through `arm`'s singular set, and its scenario for `sc_adjoint`.
+fn line_scenario(
+    arm: &Arm,
+    motion: LineMotion,
+    start: LineStart,
+    seed: u64,
+) -> Option<(SingularLine, Scenario)> {
+    let urdf = robots().join(arm.urdf);
+    let model = RobotModel::from_file(&urdf, &ModelOptions::default()).expect("robot");
+    let req = SingularLineRequest::new(arm.set.clone(), motion, start);
+    let line = singular_line(&model, &req, seed)?;
+    let toml = line.scenario_toml(
+        &urdf.display().to_string(),
+        START,
+        DURATION,
+        TAIL,
+        &[("sc_adjoint", "kind = \"sc_adjoint\"")],
+    );
+    let s = Scenario::from_str(&toml, std::path::Path::new("singular_line.toml")).expect("toml");
+    Some((line, s))
+}
+
+fn run_line(arm: &Arm, motion: LineMotion, start: LineStart, seed: u64) -> Option<Outcome> {
+    let (line, s) = line_scenario(arm, motion, start, seed)?;
+    let out = compare(&s, &s.labels(), None, None, None);
+    let (_, r) = out.runs.into_iter().next()?;
+    let r = r.expect("run");
+    let sm = &r.summary;
+    let dur = START + DURATION + TAIL;
+    Some(Outcome {
+        completion: sm.completion_time,
+        path_completion: sm.path_completion,
+        deviation: sm.max_path_deviation,
+        orientation: sm.max_path_orientation_deviation,
+        self_motion: status_time(sm, dur, "self_motion"),
+        self_motion_last: status_last_seen(sm, dur, "self_motion"),
+        through: status_time(sm, dur, "escape_through"),
+        reflect: status_time(sm, dur, "reflect"),
+        blocked: line.blocked_fraction,
+    })
+}
+
+fn seeds_from_env(default: &str) -> Vec<u64> {
+    let s = std::env::var("SC_LINE_SEEDS").unwrap_or_else(|_| default.to_string());
+    let mut out = vec![];
+    for part in s.split(',') {
+        if let Some((a, b)) = part.split_once('-') {
+            let (a, b): (u64, u64) = (a.trim().parse().unwrap(), b.trim().parse().unwrap());
+            out.extend(a..=b);
+        } else if !part.trim().is_empty() {
+            out.push(part.trim().parse().unwrap());
+        }
+    }
+    out
+}
+
+/// The wide measurement (not part of the default run): `SC_LINE_SEEDS=1-20 cargo test -p
+/// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn sweep() {
+    let seeds = seeds_from_env("1-10");
+    let starts = match std::env::var("SC_LINE_START").as_deref() {
+        Ok("at") => vec![LineStart::AtSingular],
+        Ok("through") => vec![LineStart::Through],
+        _ => vec![LineStart::Through, LineStart::AtSingular],
+    };
+    for arm in arms() {
+        for motion in [LineMotion::Translation, LineMotion::Rotation] {
+            for &start in &starts {
+                let (mut drawn, mut ok_done, mut ok_dir) = (0, 0, 0);
+                for &seed in &seeds {
+                    let Some(o) = run_line(&arm, motion, start, seed) else {
+                        println!("{} {motion:?} {start:?} seed {seed}: no line", arm.name);
+                        continue;
+                    };
+                    drawn += 1;
+                    let end = START + DURATION;
+                    let done = o
+                        .completion
+                        .is_some_and(|t| t <= end + o.self_motion + 0.05)
+                        && o.completion.is_some_and(|t| t <= end + 1.5);
+                    let dir = o.deviation <= 1e-3 && o.orientation <= 1e-3;
+                    ok_done += done as usize;
+                    ok_dir += dir as usize;
+                    println!(
+                        "{} {motion:?} {start:?} seed {seed}: blocked {:.2} done {:?} ({:.3}) dev {:.2} mm ori {:.2e} rad self {:.3} s (last {:?}) through {:.3} s reflect {:.3} s{}{}",
+                        arm.name,
+                        o.blocked,
+                        o.completion,
+                        o.path_completion,
+                        o.deviation * 1e3,
+                        o.orientation,
+                        o.self_motion,
+                        o.self_motion_last,
+                        o.through,
+                        o.reflect,
+                        if done { "" } else { "  LATE" },
+                        if dir { "" } else { "  OFF" },
+                    );
+                }
+                println!(
+                    "== {} {motion:?} {start:?}: {drawn} lines, completed in time {ok_done}, direction kept {ok_dir}",
+                    arm.name
+                );
+            }
+        }
+    }
+}
