@@ -187,3 +187,43 @@ fn sweep() {
         }
     }
 }
+
+/// Prints the scenario TOML of one line (robot path relative to `scenarios/`):
+/// `SC_ARM=puma_wrist SC_MOTION=rotation SC_START=through SC_SEED=4 cargo test -p
+/// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture print_scenario`.
+#[test]
+#[ignore]
+fn print_scenario() {
+    let name = std::env::var("SC_ARM").unwrap_or_else(|_| "puma_wrist".into());
+    let arm = arms().into_iter().find(|a| a.name == name).expect("SC_ARM");
+    let motion = match std::env::var("SC_MOTION").as_deref() {
+        Ok("rotation") => LineMotion::Rotation,
+        _ => LineMotion::Translation,
+    };
+    let start = match std::env::var("SC_START").as_deref() {
+        Ok("at") => LineStart::AtSingular,
+        _ => LineStart::Through,
+    };
+    let seed = std::env::var("SC_SEED").map_or(1, |s| s.parse().expect("SC_SEED"));
+    let model =
+        RobotModel::from_file(robots().join(arm.urdf), &ModelOptions::default()).expect("robot");
+    let req = SingularLineRequest::new(arm.set.clone(), motion, start);
+    let line = singular_line(&model, &req, seed).expect("a line");
+    println!(
+        "# q* = {:?}, blocked fraction {:.3}",
+        line.q_singular, line.blocked_fraction
+    );
+    println!(
+        "{}",
+        line.scenario_toml(
+            &format!("../robots/{}", arm.urdf),
+            START,
+            DURATION,
+            TAIL,
+            &[
+                ("sc_adjoint", "kind = \"sc_adjoint\""),
+                ("dls", "kind = \"dls\"")
+            ],
+        )
+    );
+}

@@ -67,6 +67,10 @@ scenario_tests! {
     controllability_planar3r_type2 => "controllability_planar3r_type2.toml",
     sc_adjoint_patterns => "sc_adjoint_patterns.toml",
     puma560_wrist => "puma560_wrist.toml",
+    sc_adjoint_wrist_pass => "sc_adjoint_wrist_pass.toml",
+    sc_adjoint_shoulder_pass => "sc_adjoint_shoulder_pass.toml",
+    sc_adjoint_shoulder_rotation_pass => "sc_adjoint_shoulder_rotation_pass.toml",
+    sc_adjoint_wrist_self_motion => "sc_adjoint_wrist_self_motion.toml",
     contact_wipe_table => "contact_wipe_table.toml",
     contact_press_wall => "contact_press_wall.toml",
 }
