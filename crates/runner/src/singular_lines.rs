@@ -212,7 +212,6 @@ fn continue_along(
         let (next, r) = solve_ik(model, &along(x, d, motion, s), &q, [true; 6]);
         let jump = if k == 1 { 3.0 } else { 0.5 };
         if r > 1e-9 || (&next - &q).norm() > jump {
-            dbg_reject("continuation");
             return None;
         }
         q = next;
@@ -302,7 +301,6 @@ pub fn singular_line(
             .collect();
         let d = rng.unit_vector();
         if project(model, &mut kin, &request.set, &mut q).is_none() || !within_limits(model, &q) {
-            dbg_reject("projection");
             continue;
         }
         let sig = scaled_sigma(model, &mut kin, &q);
@@ -310,7 +308,6 @@ pub fn singular_line(
             continue;
         }
         if sig[n - 1] > 1e-6 || sig[n - 2] < request.regular_sigma {
-            dbg_reject("double");
             continue;
         }
         // blocked fraction: the command along the smallest left singular vector at q*
@@ -361,12 +358,10 @@ pub fn singular_line(
                     continue;
                 };
                 if !within_limits(model, &q0) {
-                    dbg_reject("start limits");
                     continue;
                 }
                 let s0 = scaled_sigma(model, &mut kin, &q0);
                 if s0.last().is_none_or(|s| *s < request.regular_sigma) {
-                    dbg_reject("start singular");
                     continue;
                 }
                 let Some((q1, min_sigma)) =
@@ -375,11 +370,6 @@ pub fn singular_line(
                     continue;
                 };
                 if min_sigma > request.through_tolerance || !within_limits(model, &q1) {
-                    dbg_reject(if min_sigma > request.through_tolerance {
-                        "not through"
-                    } else {
-                        "end limits"
-                    });
                     continue;
                 }
                 SingularLine {
@@ -451,11 +441,5 @@ impl SingularLine {
             s += &format!("[controllers.{label}]\n{body}\n");
         }
         s
-    }
-}
-
-fn dbg_reject(why: &str) {
-    if std::env::var_os("SC_LINE_DEBUG").is_some() {
-        eprintln!("reject: {why}");
     }
 }
