@@ -270,7 +270,8 @@ fn load_robot(dirs: RobotDirs, robot: SuiteRobot) -> Result<Loaded, RunnerError>
         });
     }
     let geo = ArmGeometry::new(&model);
-    if geo.is_none() && robot != SuiteRobot::Puma560 {
+    // the through families' arms need no 3-1-2 geometry
+    if geo.is_none() && !matches!(robot, SuiteRobot::Puma560 | SuiteRobot::AArm) {
         return Err(RunnerError::Invalid {
             field: "robots".into(),
             message: format!("{} is not a 3-1-2 arm", robot.urdf()),

@@ -27,6 +27,8 @@ pub enum SuiteRobot {
     Xarm7,
     /// The PUMA 560 (`puma560/puma560.urdf`).
     Puma560,
+    /// The A-arm stand-in with its non-spherical wrist (`a_arm/a_arm.urdf`).
+    AArm,
 }
 
 impl SuiteRobot {
@@ -38,6 +40,7 @@ impl SuiteRobot {
             SuiteRobot::Panda => "panda",
             SuiteRobot::Xarm7 => "xarm7",
             SuiteRobot::Puma560 => "puma560",
+            SuiteRobot::AArm => "a_arm",
         }
     }
 
@@ -48,6 +51,7 @@ impl SuiteRobot {
             SuiteRobot::NtuIdeal => "ntu_arm/ntu_arm_ideal.urdf",
             SuiteRobot::Ntu => "ntu_arm/ntu_arm.urdf",
             SuiteRobot::Puma560 => "puma560/puma560.urdf",
+            SuiteRobot::AArm => "a_arm/a_arm.urdf",
             SuiteRobot::Ur5 => {
                 "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
             }
@@ -68,7 +72,7 @@ impl SuiteRobot {
     /// Tip link (`None`: the end of the single chain).
     pub fn tip(self) -> Option<&'static str> {
         match self {
-            SuiteRobot::NtuIdeal | SuiteRobot::Ntu | SuiteRobot::Puma560 => None,
+            SuiteRobot::NtuIdeal | SuiteRobot::Ntu | SuiteRobot::Puma560 | SuiteRobot::AArm => None,
             SuiteRobot::Ur5 => Some("tool0"),
             SuiteRobot::Panda => Some("panda_link8"),
             SuiteRobot::Xarm7 => Some("link_eef"),
@@ -140,11 +144,15 @@ pub enum Family {
     ThroughNtuWrist,
     /// The same through an NTU-arm shoulder-singular pose (s2 = 0).
     ThroughNtuShoulder,
+    /// The same through an A-arm wrist-singular pose (s5 = 0).
+    ThroughAArmWrist,
+    /// The same through an A-arm shoulder-singular pose (φ = 0, by Newton on det J over joint 2).
+    ThroughAArmShoulder,
 }
 
 impl Family {
     /// Every family, in report order.
-    pub const ALL: [Family; 25] = [
+    pub const ALL: [Family; 27] = [
         Family::BoundaryRadial,
         Family::BoundaryGraze,
         Family::ShoulderRest,
@@ -170,6 +178,8 @@ impl Family {
         Family::Xarm7ElbowRapier,
         Family::ThroughPumaWrist,
         Family::ThroughNtuShoulder,
+        Family::ThroughAArmWrist,
+        Family::ThroughAArmShoulder,
     ];
 
     /// Its name in files and tables.
@@ -201,6 +211,8 @@ impl Family {
             Family::ThroughPumaWrist => "through_puma_wrist",
             Family::ThroughNtuWrist => "through_ntu_wrist",
             Family::ThroughNtuShoulder => "through_ntu_shoulder",
+            Family::ThroughAArmWrist => "through_a_arm_wrist",
+            Family::ThroughAArmShoulder => "through_a_arm_shoulder",
         }
     }
 
@@ -250,6 +262,7 @@ impl Family {
             Family::PandaElbow => SuiteRobot::Panda,
             Family::Xarm7Elbow => SuiteRobot::Xarm7,
             Family::ThroughPumaWrist => SuiteRobot::Puma560,
+            Family::ThroughAArmWrist | Family::ThroughAArmShoulder => SuiteRobot::AArm,
             _ => SuiteRobot::NtuIdeal,
         }
     }
@@ -259,7 +272,11 @@ impl Family {
     pub fn velocity_level(self) -> bool {
         matches!(
             self,
-            Family::ThroughPumaWrist | Family::ThroughNtuWrist | Family::ThroughNtuShoulder
+            Family::ThroughPumaWrist
+                | Family::ThroughNtuWrist
+                | Family::ThroughNtuShoulder
+                | Family::ThroughAArmWrist
+                | Family::ThroughAArmShoulder
         )
     }
 
@@ -506,6 +523,11 @@ impl<'a> Draw<'a> {
                 index: 1,
                 value: 0.0,
             }),
+            Family::ThroughAArmWrist => self.through(SingularSet::Joint {
+                index: 4,
+                value: 0.0,
+            }),
+            Family::ThroughAArmShoulder => self.through(SingularSet::DetZero { joints: vec![1] }),
             f => {
                 let geo = geo?;
                 match f {
