@@ -9,6 +9,9 @@
 #   Studio) with crates/record/foxglove/singular_layout.json, at t = 1.0 s, in headless Chromium.
 #   Only when FOXGLOVE_WEB_DIR names a built Lichtblick web bundle (its `web/.webpack` after
 #   `yarn web:build:dev`); this repository does not build or ship the app.
+# - lichtblick_ur5.png: the published UR5 table press (osc_type2, embedded meshes) in Lichtblick
+#   with the layout `singular view` writes for it, at t = 1.6 s; with FOXGLOVE_WEB_DIR as above
+#   and ERD_SHARE naming example-robot-data's share directory (README, "Your own robot").
 # Needs what .ci/run installs: target/pyvenv (tests/py/requirements.txt), tests/js/node_modules
 # (npm ci) and Debian's chromium.
 set -euo pipefail
@@ -20,6 +23,13 @@ SINGULAR_BLESS_IMAGES=1 cargo test -p singular --test view_browser -- --nocaptur
 if [[ -n "${FOXGLOVE_WEB_DIR:-}" ]]; then
   node tests/js/screenshot_foxglove.mjs "$FOXGLOVE_WEB_DIR" target/view-browser/boundary_osc_type2.mcap \
     crates/record/foxglove/singular_layout.json docs/images/foxglove_view.png 240 1.0
+  if [[ -n "${ERD_SHARE:-}" ]]; then
+    cargo run -q -p singular -- run scenarios/published/ur5_press_table.toml --package-path "$ERD_SHARE" \
+      --controller osc_type2 --out "$out/ur5_press_table.mcap" >/dev/null
+    cargo run -q -p singular -- view "$out/ur5_press_table.mcap" --print --out-dir "$out" >/dev/null
+    node tests/js/screenshot_foxglove.mjs "$FOXGLOVE_WEB_DIR" "$out/ur5_press_table.mcap" \
+      "$out/ur5_press_table.foxglove.json" docs/images/lichtblick_ur5.png 240 1.6
+  fi
 else
   echo "FOXGLOVE_WEB_DIR not set: docs/images/foxglove_view.png left as it is" >&2
 fi

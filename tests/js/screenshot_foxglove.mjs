@@ -13,8 +13,10 @@
 // `?ds=remote-file&ds.url=<the recording>`.
 //
 // Prints one JSON line: {"arm_pixels", "plot_pixels", "width", "height", "waited_s"}:
-// - arm_pixels: orange pixels (the arm's URDF material) in the 3D panel (the left half); with the
-//   URDF layer hidden the same view gives about 0;
+// - arm_pixels: orange_pixels + mesh_pixels in the 3D panel (the left half): orange pixels (the
+//   arm's URDF material; with the URDF layer hidden the same view gives about 0) and steel-blue
+//   pixels (the embedded /robot_meshes/visual models of a mesh arm; about 0 for a recording made
+//   with --mesh-embedding none);
 // - plot_pixels: coloured (non-grey) pixels in the right half, where the layout's plots are.
 import { hsv, launchChromium } from "./browser.mjs";
 import { PNG } from "pngjs";
@@ -101,6 +103,8 @@ const base = `http://127.0.0.1:${port}`;
 function count(png) {
   const { width, height, data } = png;
   let arm = 0;
+  let orange = 0;
+  let mesh = 0;
   let plot = 0;
   const top = Math.round(0.08 * height);
   for (let y = top; y < height; y++) {
@@ -111,13 +115,23 @@ function count(png) {
       if (x < width / 2) {
         // Orange (hue 15..45 degrees): the arm's links; the red, green and blue axis triads, the
         // blue grid and the yellow tf lines fall outside it.
-        if (h >= 15 && h <= 45 && s > 0.45 && v > 0.4) arm += 1;
+        if (h >= 15 && h <= 45 && s > 0.45 && v > 0.4) {
+          arm += 1;
+          orange += 1;
+        } else if (h >= 216 && h <= 235 && s > 0.12 && s < 0.6 && v > 0.25) {
+          // Steel blue (hue 216..235): the recording's embedded /robot_meshes/visual SceneUpdate
+          // models, drawn with color 0.55 0.62 0.78 (hue about 222 degrees, s about 0.3) and
+          // shaded by the panel's lights. The grid (#248eff) stays at hue about 211 however its
+          // anti-aliased lines blend into the background, and the blue axes have s 1.
+          arm += 1;
+          mesh += 1;
+        }
       } else if (s > 0.35 && Math.max(r, g, b) > 80) {
         plot += 1;
       }
     }
   }
-  return { arm_pixels: arm, plot_pixels: plot, width, height };
+  return { arm_pixels: arm, orange_pixels: orange, mesh_pixels: mesh, plot_pixels: plot, width, height };
 }
 
 const browser = await launchChromium(W, H);

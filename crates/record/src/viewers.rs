@@ -126,7 +126,9 @@ pub fn foxglove_layout(arm: &LayoutArm) -> String {
         "foxglovePanelTitle": "arm (visual geometry), desired tool frame, contacts",
         "followTf": "world",
         "followMode": "follow-pose",
-        "scene": {"transforms": {"showLabel": false, "axisScale": 0.5}},
+        // the embedded meshes are Z-up in their link frames (URDF); the panel's default
+        // "y_up" would turn every STL model by +90° about x
+        "scene": {"transforms": {"showLabel": false, "axisScale": 0.5}, "meshUpAxis": "z_up"},
         "transforms": {"frame:tool_desired": {"visible": true, "showLabel": true}},
         "topics": {
             TOPIC_CONTACT_MARKERS: {"visible": true},
