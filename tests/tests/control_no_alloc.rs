@@ -2,7 +2,8 @@
 //! singularity analysis and the controller step) neither allocates nor panics, for every controller kind, over 1000
 //! steps on the NTU arm whose state passes near and through the shoulder (q2 = 0), wrist
 //! (q5 = 90°) and boundary (q4 = 0) singularities. Also the test plant's tick
-//! (the stack on `singular_sim::IdealEnv`: RK4 with joint stops).
+//! (the stack on `singular_sim::IdealEnv`: RK4 with joint stops), also on the arm given URDF
+//! joint friction (the engine's friction stage and the controllers' compensation).
 //!
 //! A counting global allocator counts allocations made on the test thread while armed.
 
@@ -150,22 +151,36 @@ fn no_allocation_in_kinematics_analysis_and_every_controller_step() {
     }
 }
 
-#[test]
-fn no_allocation_in_the_ideal_plant_tick() {
-    let model = ntu_ideal();
-    let sc = stand_in::boundary(&model, 0.05).unwrap();
-    for kind in ["osc_type2", "dls"] {
+/// 1000 ticks of the test plant on `model` for each of `kinds` allocate nothing.
+fn plant_allocates_nothing(model: &singular_model::RobotModel, kinds: &[&str], what: &str) {
+    let sc = stand_in::boundary(model, 0.05).unwrap();
+    for kind in kinds {
         let ctrl = ControllerSpec::default_for(kind)
             .unwrap()
-            .build(&model)
+            .build(model)
             .unwrap();
-        let mut lp = plant::Plant::new(&model, ctrl, sc.goal.clone());
+        let mut lp = plant::Plant::new(model, ctrl, sc.goal.clone());
         lp.set_state(&sc.q0, &DVector::zeros(6));
         let ((), n) = armed(|| {
             for k in 0..1000 {
                 lp.tick(k as f64 * 1e-3);
             }
         });
-        assert_eq!(n, 0, "{kind}: the ideal plant allocated {n} times");
+        assert_eq!(n, 0, "{kind}: the ideal plant{what} allocated {n} times");
     }
+}
+
+#[test]
+fn no_allocation_in_the_ideal_plant_tick() {
+    plant_allocates_nothing(&ntu_ideal(), &["osc_type2", "dls"], "");
+}
+
+#[test]
+fn no_allocation_in_the_ideal_plant_tick_with_friction() {
+    // the engine's friction stage and the controllers' friction compensation
+    plant_allocates_nothing(
+        &common::ntu_with_friction(),
+        &["osc_type2", "osc_svf", "osc_dls", "osc"],
+        " with friction",
+    );
 }

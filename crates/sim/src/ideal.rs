@@ -2,7 +2,7 @@
 //! stops only when asked for. The reference that the rapier engine is compared against, and
 //! the one ideal plant of the workspace (the controllers' tests and tables run on it).
 
-use nalgebra::{DVector, Isometry3};
+use nalgebra::{DMatrix, DVector, Isometry3};
 use singular_kinematics::{
     cholesky_factor, cholesky_solve_in_place, forward_dynamics, forward_kinematics, mass_matrix,
     world_from_link, DynamicsData, KinematicsData,
@@ -58,8 +58,18 @@ pub const MAX_SUBSTEPS: usize = 64;
 /// - Velocity mode: ideal tracking, `q̇ = q̇_cmd` (clamped to the velocity limits) and
 ///   `q ← q + dt q̇` (exact for a held command).
 ///
+/// Joint dry friction (URDF `<dynamics friction>`, N·m or N), torque mode only: after the
+/// RK4 step, the friction torques `F` are the box-bounded solution `|Fᵢ| ≤ fᵢ` that stops as
+/// many frictional joints as the bound allows: `q̇⁺ = q̇* + W F` with `W = dt (M + ½dt D)⁻¹`
+/// (the response of the step's end velocity to a torque held over the step, damping
+/// included to second order), `Fᵢ = −fᵢ sign(q̇⁺ᵢ)` on a sliding joint and `q̇⁺ᵢ = 0` with
+/// `|Fᵢ| ≤ fᵢ` on a sticking one, solved by projected Gauss–Seidel on the coupled system
+/// (as rapier's solver does with its per-DoF friction rows, impulse bound `fᵢ dt`); the held
+/// torque moves q by `½dt W F`, so a sticking joint does not creep. Skipped entirely when
+/// every friction is 0. Velocity mode tracks the command exactly, friction or not.
+///
 /// Joint position limits: inelastic stops with [`IdealOptions::position_limits`], otherwise
-/// none. Not modelled: contacts, URDF Coulomb friction.
+/// none. Not modelled: contacts.
 pub struct IdealEnv {
     model: RobotModel,
     link_ids: Vec<LinkId>,
@@ -90,6 +100,12 @@ pub struct IdealEnv {
     unit: DVector<f64>,
     /// Whether any joint has viscous damping (then the step may be split, see `substeps`).
     damped: bool,
+    /// Whether any joint has dry friction (then the step ends with `friction_stage`).
+    frictional: bool,
+    /// The friction stage's response matrix `W = dt (M + ½dt D)⁻¹` (n×n).
+    w: DMatrix<f64>,
+    /// The friction stage's torques F (n).
+    f_torque: DVector<f64>,
     // joint stops
     stops: bool,
     lower: Vec<f64>,
@@ -140,6 +156,9 @@ impl IdealEnv {
             qd_start: z(),
             unit: z(),
             damped: model_damped,
+            frictional: model.joints().iter().any(|j| j.friction > 0.0),
+            w: DMatrix::zeros(n, n),
+            f_torque: z(),
             stops: options.position_limits,
             lower: model.lower_limits().collect(),
             upper: model.upper_limits().collect(),
@@ -342,6 +361,64 @@ impl IdealEnv {
         Ok(())
     }
 
+    /// Most projected Gauss–Seidel sweeps of the friction stage.
+    const FRICTION_SWEEPS: usize = 50;
+
+    /// `(q, q̇*, q_new*) => (q̇_new, q_new)`: the dry-friction torques of the step (see the
+    /// type's documentation): `W = dt (M(q) + ½dt D)⁻¹` at the step's start state, then
+    /// projected Gauss–Seidel `Fᵢ ← clamp(Fᵢ − q̇⁺ᵢ / Wᵢᵢ, −fᵢ, fᵢ)` over the frictional joints
+    /// until no torque moves by more than 1e-12 fᵢ (at most 50 sweeps), `q̇⁺ = q̇* + W F`,
+    /// `q_new += ½dt W F`.
+    fn friction_stage(&mut self) -> Result<(), SimError> {
+        let n = self.q.len();
+        let dt = self.dt;
+        mass_matrix(&self.model, &self.kin_now, &mut self.dyn_);
+        for (i, j) in self.model.joints().iter().enumerate() {
+            self.dyn_.mass_matrix[(i, i)] += 0.5 * dt * j.damping;
+        }
+        cholesky_factor(&mut self.dyn_).map_err(|e| SimError::SingularMassMatrix {
+            time: self.time,
+            pivot: e.pivot,
+        })?;
+        for c in 0..n {
+            self.unit.fill(0.0);
+            self.unit[c] = dt;
+            cholesky_solve_in_place(&self.dyn_.chol, &mut self.unit);
+            self.w.set_column(c, &self.unit);
+        }
+        // q̇⁺ is kept in `unit`, updated with every change of F
+        self.unit.copy_from(&self.qd_new);
+        self.f_torque.fill(0.0);
+        for _sweep in 0..Self::FRICTION_SWEEPS {
+            let mut moved = false;
+            for (i, j) in self.model.joints().iter().enumerate() {
+                let f = j.friction;
+                let wii = self.w[(i, i)];
+                if f <= 0.0 || wii <= 0.0 {
+                    continue;
+                }
+                let old = self.f_torque[i];
+                let new = (old - self.unit[i] / wii).clamp(-f, f);
+                let d = new - old;
+                if d != 0.0 {
+                    self.f_torque[i] = new;
+                    self.unit.axpy(d, &self.w.column(i), 1.0);
+                    moved |= d.abs() > 1e-12 * f;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        // position: the torque held over the step, ½dt of its velocity change
+        for i in 0..n {
+            let dv = self.unit[i] - self.qd_new[i];
+            self.q_new[i] += 0.5 * dt * dv;
+        }
+        self.qd_new.copy_from(&self.unit);
+        Ok(())
+    }
+
     fn rk4(&mut self, h: f64) -> Result<(), SimError> {
         self.q_stage.copy_from(&self.q);
         self.qd_stage.copy_from(&self.qd);
@@ -416,7 +493,12 @@ impl Environment for IdealEnv {
 
     fn step(&mut self) -> Result<StepReport, SimError> {
         match self.mode {
-            Mode::Torque => self.integrate_torque()?,
+            Mode::Torque => {
+                self.integrate_torque()?;
+                if self.frictional {
+                    self.friction_stage()?;
+                }
+            }
             Mode::Velocity => {
                 for ((v, &c), (qn, &q)) in self
                     .qd_new

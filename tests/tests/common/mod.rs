@@ -26,6 +26,28 @@ pub fn ntu() -> RobotModel {
     load("ntu_arm/ntu_arm.urdf")
 }
 
+/// Dry friction given to the NTU arm's six joints by [`ntu_with_friction`] (N·m): 5–10 % of
+/// their effort limits.
+pub const NTU_FRICTION: [f64; 6] = [2.0, 2.0, 1.0, 1.0, 0.3, 0.3];
+
+/// The NTU arm (ideal variant) with URDF `<dynamics friction>` [`NTU_FRICTION`].
+pub fn ntu_with_friction() -> RobotModel {
+    let text = std::fs::read_to_string(robots().join("ntu_arm/ntu_arm_ideal.urdf")).unwrap();
+    let mut out = String::new();
+    let mut k = 0;
+    for part in text.split_inclusive("</joint>") {
+        if part.contains("type=\"revolute\"") {
+            let dynamics = format!("  <dynamics friction=\"{}\"/>\n  </joint>", NTU_FRICTION[k]);
+            out.push_str(&part.replace("</joint>", &dynamics));
+            k += 1;
+        } else {
+            out.push_str(part);
+        }
+    }
+    assert_eq!(k, 6, "six revolute joints");
+    RobotModel::from_urdf_str(&out, "ntu_friction", &ModelOptions::default()).unwrap()
+}
+
 pub fn planar_3r() -> RobotModel {
     load("planar_3r/planar_3r.urdf")
 }
