@@ -3,7 +3,7 @@
 //! steps on the NTU arm whose state passes near and through the shoulder (q2 = 0), wrist
 //! (q5 = 90°) and boundary (q4 = 0) singularities. Also the test plant's tick
 //! (the stack on `singular_sim::IdealEnv`: RK4 with joint stops), also on the arm given URDF
-//! joint friction (the engine's friction stage and the controllers' compensation).
+//! joint friction (the engine's friction stage).
 //!
 //! A counting global allocator counts allocations made on the test thread while armed.
 
@@ -177,7 +177,7 @@ fn no_allocation_in_the_ideal_plant_tick() {
 
 #[test]
 fn no_allocation_in_the_ideal_plant_tick_with_friction() {
-    // the engine's friction stage and the controllers' friction compensation
+    // the engine's friction stage
     plant_allocates_nothing(
         &common::ntu_with_friction(),
         &["osc_type2", "osc_svf", "osc_dls", "osc"],

@@ -80,6 +80,11 @@ fn panda_line() {
 }
 
 #[test]
+fn xarm7_friction() {
+    run_published("xarm7_friction.toml");
+}
+
+#[test]
 fn z1_shoulder() {
     run_published("z1_shoulder.toml");
 }
@@ -92,6 +97,7 @@ fn every_published_scenario_is_tested() {
         "ur5_press_table.toml",
         "panda_line.toml",
         "z1_shoulder.toml",
+        "xarm7_friction.toml",
     ];
     for entry in std::fs::read_dir(workspace_root().join("scenarios/published")).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().to_string();
