@@ -222,6 +222,8 @@ fn planar_2r_radial_command_passes_theta2_zero_and_folds_back() {
     // EE moved outward before, inward after (fold-back), joints never stopped
     assert!(along[first_neg / 2] > 0.0);
     assert!(along[(first_neg + 30).min(along.len() - 1)] < 0.0);
+    // the fold-back is the reflect pattern, reported as such
+    assert!(st.contains(&Status::Reflect), "reflect after the crossing");
 }
 
 #[test]
