@@ -87,14 +87,15 @@ fn boundary_scenario_b_ranking_and_fold_back_window() {
         dls.rms()
     );
     // fold-back while the desired point is outside the regular region (≈ 0.51 s – 1.09 s);
-    // with the joints held short of their position limits (the elbow's upper limit is the
-    // straight arm) the law enters it at 0.60 s
+    // the pure threshold starts it once the elbow is inside the boundary region (measured
+    // 0.66 s; the joints are held short of their position limits, and the elbow's upper limit
+    // is the straight arm)
     let (a, b) = t2
         .window(Status::BoundaryFoldBack)
         .expect("fold-back must be reported");
     println!("B fold-back window {a:.3} – {b:.3} s");
     assert!(
-        (0.45..0.65).contains(&a) && (1.0..1.15).contains(&b),
+        (0.55..0.8).contains(&a) && (1.0..1.15).contains(&b),
         "fold-back window {a} – {b}"
     );
     assert!(t2.count(Status::Resuming) > 0);
@@ -110,10 +111,51 @@ fn boundary_scenario_b_ranking_and_fold_back_window() {
 }
 
 #[test]
+fn boundary_scenario_b_enters_the_region_and_folds_back_as_in_fig_8() {
+    // the type-II paper's Fig. 5 and 8: (1) approach under the full-rank OSC, (2) inside the
+    // boundary region (indicator < ε_b) the fold-back takes over, (3) the arm is pulled back
+    // out of the region while the fold-back lasts, and tracks again at the end
+    let model = ntu_ideal();
+    let sc = stand_in::boundary(&model, 0.05).unwrap();
+    let log = run(&model, &paper(Default::default()), &sc);
+    let eb = OscType2Params::default().epsilon_boundary;
+    let inside = |k: &common::plant::TickLog| k.boundary_indicator < eb;
+    let first_in = log
+        .ticks
+        .iter()
+        .position(inside)
+        .expect("the arm must enter the boundary region");
+    assert!(
+        log.ticks[..first_in]
+            .iter()
+            .all(|k| k.status != Status::BoundaryFoldBack),
+        "the fold-back starts inside the region, not before it"
+    );
+    let (a, b) = log.window(Status::BoundaryFoldBack).unwrap();
+    let in_fold: Vec<_> = log.ticks.iter().filter(|k| k.t >= a && k.t <= b).collect();
+    let time_inside = in_fold.iter().filter(|k| inside(k)).count() as f64 * 1e-3;
+    let last_inside = in_fold.iter().rposition(|k| inside(k)).unwrap_or(0);
+    println!(
+        "B: enters the region at {:.3} s, fold-back {a:.3} – {b:.3} s, {time_inside:.3} s inside under it, out at {:.3} s",
+        log.ticks[first_in].t,
+        in_fold[(last_inside + 1).min(in_fold.len() - 1)].t
+    );
+    assert!(
+        time_inside > 0.0,
+        "moves within the region under the fold-back"
+    );
+    assert!(
+        last_inside + 1 < in_fold.len() && in_fold[last_inside + 1..].iter().all(|k| !inside(k)),
+        "the fold-back brings the arm back out of the region before it ends"
+    );
+    assert_eq!(log.ticks.last().unwrap().status.mode(), Status::Tracking);
+}
+
+#[test]
 fn boundary_scenario_with_smaller_overshoots() {
     // honest side results (printed): at 1 cm, since every law holds the elbow short of its
     // stop at the straight arm, SVF tracks better than the paper's fold-back (6.06 mm against
-    // 6.70 mm RMS); both stay well below DLS (25.9 mm). When the desired only touches full
+    // 6.62 mm RMS); both stay well below DLS (25.9 mm). When the desired only touches full
     // reach (0 cm) SVF also tracks better (the fold-back keeps the elbow ≥ ~10° bent)
     let model = ntu_ideal();
     let sc = stand_in::boundary(&model, 0.01).unwrap();

@@ -2,7 +2,8 @@
 
 use crate::run::RunOutput;
 use crate::scenario::{HandleClaim, Scenario};
-use crate::trace::RunSummary;
+use crate::trace::{RunSummary, Trace};
+use singular_control::solution::Status;
 
 /// Total time (s) the run reported `status` (from its mode changes: the status before the first
 /// change is that change's `from`, or the final status when nothing changed; `saturated`
@@ -46,6 +47,26 @@ pub fn status_last_seen(sm: &RunSummary, duration: f64, status: &str) -> Option<
         last = Some(duration);
     }
     last
+}
+
+/// True when some uninterrupted stretch of `boundary_fold_back` steps of `trace` contains a
+/// step inside the boundary region and ends outside it.
+pub fn folds_back(trace: &Trace) -> bool {
+    let code = Status::BoundaryFoldBack.code();
+    let n = trace.status.len().min(trace.in_boundary_region.len());
+    let mut inside = false;
+    for k in 0..n {
+        if trace.status[k] != code {
+            inside = false;
+            continue;
+        }
+        inside |= trace.in_boundary_region[k];
+        let last = k + 1 == n || trace.status[k + 1] != code;
+        if last && inside && !trace.in_boundary_region[k] {
+            return true;
+        }
+    }
+    false
 }
 
 /// Fraction of the steps after settling (the first 10 % skipped) whose summed contact force is
@@ -151,6 +172,30 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
             if !(*lo <= t && t <= *hi) {
                 fails.push(format!(
                     "{label}: reported {status} for {t:.3} s, outside [{lo}, {hi}] s"
+                ));
+            }
+        }
+    }
+    for (label, region, lo, hi) in &e.region_time {
+        if let Some(r) = get(label) {
+            let t = if region == "boundary" {
+                r.summary.time_in_boundary_region
+            } else {
+                r.summary.time_in_singular_region
+            };
+            if !(*lo <= t && t <= *hi) {
+                fails.push(format!(
+                    "{label}: {t:.3} s in the {region} region, outside [{lo}, {hi}] s"
+                ));
+            }
+        }
+    }
+    for label in &e.folds_back {
+        if let Some(r) = get(label) {
+            if !folds_back(&r.trace) {
+                fails.push(format!(
+                    "{label}: no boundary fold-back that enters the boundary region and ends outside it ({:.3} s in the region)",
+                    r.summary.time_in_boundary_region
                 ));
             }
         }

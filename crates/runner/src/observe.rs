@@ -6,7 +6,7 @@
 //!   the measured q.
 
 use nalgebra::{DVector, Isometry3, Vector3};
-use singular_analysis::{Region, SingularityReport};
+use singular_analysis::{Region, SingularityKind, SingularityReport};
 use singular_control::solution::{CommandKind, ModeTracker, Solution, Transition};
 use singular_kinematics::{world_from_link, KinematicsData};
 use singular_model::RobotModel;
@@ -114,9 +114,16 @@ impl SummaryObserver {
             s.max_joint_velocity = s.max_joint_velocity.max(v.abs());
         }
         let (pe, oe) = error;
-        let in_region = report.classification.region != Region::Regular;
-        self.acc
-            .add(pe.norm(), oe.norm(), report.sigma_min_scaled, in_region, dt);
+        let cls = &report.classification;
+        let in_region = cls.region != Region::Regular;
+        let in_boundary = in_region && cls.kind == Some(SingularityKind::Boundary);
+        self.acc.add(
+            pe.norm(),
+            oe.norm(),
+            report.sigma_min_scaled,
+            (in_region, in_boundary),
+            dt,
+        );
         if self.keep_trace {
             let tr = &mut self.trace;
             tr.t.push(t);
@@ -134,6 +141,7 @@ impl SummaryObserver {
             }
             tr.status.push(status.code());
             tr.in_singular_region.push(in_region);
+            tr.in_boundary_region.push(in_boundary);
             tr.handling.push(crate::run::is_handling(status));
         }
         change

@@ -245,6 +245,17 @@ pub struct Expectations {
     /// `[min_s, max_s]` (s).
     #[serde(default)]
     pub status_time: Vec<(String, String, f64, f64)>,
+    /// `[label, region, min_s, max_s]`: total time the arm spends in `region` lies in
+    /// `[min_s, max_s]` (s); `region` is `"singular"` (the summary's
+    /// `time_in_singular_region`) or `"boundary"` (`time_in_boundary_region`).
+    #[serde(default)]
+    pub region_time: Vec<(String, String, f64, f64)>,
+    /// Labels whose run folds back at the boundary as in the type-II paper's Fig. 8: some
+    /// uninterrupted stretch of `boundary_fold_back` steps contains a step inside the boundary
+    /// region and ends outside it (the arm entered the region, moved within it under the
+    /// fold-back, and was brought back out).
+    #[serde(default)]
+    pub folds_back: Vec<String>,
     /// `[label, n]`: at most n status changes over the run (no limit cycle).
     #[serde(default)]
     pub max_mode_changes: Vec<(String, usize)>,
@@ -292,6 +303,8 @@ impl Default for Expectations {
             rms_ratio_below: Vec::new(),
             in_band_above: Vec::new(),
             status_time: Vec::new(),
+            region_time: Vec::new(),
+            folds_back: Vec::new(),
             max_mode_changes: Vec::new(),
             never_see: Vec::new(),
             left_by: Vec::new(),
@@ -506,6 +519,8 @@ impl Scenario {
             )
             .chain(self.expect.in_band_above.iter().flatten())
             .chain(self.expect.status_time.iter().map(|c| &c.0))
+            .chain(self.expect.region_time.iter().map(|c| &c.0))
+            .chain(self.expect.folds_back.iter())
             .chain(self.expect.max_mode_changes.iter().map(|c| &c.0))
             .chain(self.expect.never_see.iter().map(|c| &c[0]))
             .chain(self.expect.left_by.iter().map(|c| &c.0))
@@ -552,6 +567,20 @@ impl Scenario {
                 return Err(self.err(
                     &format!("expect.status_time[{i}]"),
                     format!("need 0 ≤ min_s ≤ max_s (got {}, {})", c.2, c.3),
+                ));
+            }
+        }
+        for (i, c) in e.region_time.iter().enumerate() {
+            if !(c.2.is_finite() && c.3.is_finite() && 0.0 <= c.2 && c.2 <= c.3) {
+                return Err(self.err(
+                    &format!("expect.region_time[{i}]"),
+                    format!("need 0 ≤ min_s ≤ max_s (got {}, {})", c.2, c.3),
+                ));
+            }
+            if !matches!(c.1.as_str(), "singular" | "boundary") {
+                return Err(self.err(
+                    &format!("expect.region_time[{i}]"),
+                    format!("unknown region \"{}\" (regions: singular, boundary)", c.1),
                 ));
             }
         }

@@ -34,6 +34,9 @@ pub struct Trace {
     pub status: Vec<u8>,
     /// Whether the configuration was in a near-singular or singular region.
     pub in_singular_region: Vec<bool>,
+    /// Whether the configuration was in the boundary region (see
+    /// [`RunSummary::time_in_boundary_region`]).
+    pub in_boundary_region: Vec<bool>,
     /// Whether the controller was in a singularity-handling mode.
     pub handling: Vec<bool>,
 }
@@ -51,6 +54,7 @@ impl Trace {
             effort: (0..dof).map(|_| Vec::with_capacity(steps)).collect(),
             status: Vec::with_capacity(steps),
             in_singular_region: Vec::with_capacity(steps),
+            in_boundary_region: Vec::with_capacity(steps),
             handling: Vec::with_capacity(steps),
         }
     }
@@ -71,8 +75,16 @@ pub struct RunSummary {
     pub max_orientation_error: f64,
     /// Smallest scaled σ_min seen.
     pub min_sigma: f64,
-    /// Time spent in a near-singular or singular region (s).
+    /// Time spent in a near-singular or singular region (s): the analysis classifies the
+    /// configuration as not regular (σ̃_min below its near-singular threshold, 0.035 by default,
+    /// or, on a 3-1-2 arm, a determinant factor near zero, or the boundary indicator below its
+    /// boundary threshold).
     pub time_in_singular_region: f64,
+    /// Time spent in the boundary region (s): the part of `time_in_singular_region` the
+    /// analysis classifies as a boundary singularity, i.e. with the boundary indicator below
+    /// its boundary threshold (sin 5° by default: |s4| < sin 5° on the ideal 3-1-2 arm, the
+    /// elbow within 5° of straight).
+    pub time_in_boundary_region: f64,
     /// Max |q̇_i| (rad/s).
     pub max_joint_velocity: f64,
     /// Max |τ_i| applied (N·m).
@@ -143,6 +155,7 @@ impl SummaryAccumulator {
                 max_orientation_error: 0.0,
                 min_sigma: f64::INFINITY,
                 time_in_singular_region: 0.0,
+                time_in_boundary_region: 0.0,
                 max_joint_velocity: 0.0,
                 max_torque: 0.0,
                 nan_count: 0,
@@ -173,7 +186,7 @@ impl SummaryAccumulator {
         pos_err: f64,
         ori_err: f64,
         sigma_min_scaled: f64,
-        in_region: bool,
+        (in_region, in_boundary): (bool, bool),
         dt: f64,
     ) {
         let s = &mut self.summary;
@@ -185,6 +198,9 @@ impl SummaryAccumulator {
         s.min_sigma = s.min_sigma.min(sigma_min_scaled);
         if in_region {
             s.time_in_singular_region += dt;
+        }
+        if in_boundary {
+            s.time_in_boundary_region += dt;
         }
         s.steps = self.n;
     }

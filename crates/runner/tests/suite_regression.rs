@@ -73,7 +73,8 @@ fn shards_merge_into_the_local_run_and_a_rerun_resumes() {
     let set =
         controller_set(&[parse_sweep("osc_dls.lambda_max=0.3").expect("sweep")]).expect("set");
     let m = Manifest::new(cfg.seed, &cfg.families, &cases, &set);
-    assert_eq!(m.units.len(), cases.len() * 4);
+    // osc_type2, osc_svf, osc_dls, osc_type2_paper and the one sweep point
+    assert_eq!(m.units.len(), cases.len() * 5);
     let whole = scratch("suite_whole");
     let counts = run_units(
         &cases,

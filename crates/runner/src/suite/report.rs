@@ -197,13 +197,19 @@ fn family_report(
         cases: cases.iter().map(|c| c.name.as_str()).collect(),
         by,
     };
-    let rows_labels: Vec<(String, String)> = vec![
+    let mut rows_labels: Vec<(String, String)> = vec![
         ("osc_type2".into(), "osc_type2".into()),
         ("osc_svf".into(), "osc_svf".into()),
         ("osc_dls".into(), "osc_dls".into()),
         ("best_dls".into(), table.best_of(m, "osc_dls")),
         ("best_svf".into(), table.best_of(m, "osc_svf")),
     ];
+    // the paper law's row, when the manifest has it (older manifests do not); it is left out
+    // of the per-case best the other rows' wins are counted against
+    let paper = super::units::PAPER_LABEL;
+    if m.units.iter().any(|u| u.label == paper) {
+        rows_labels.push((paper.into(), paper.into()));
+    }
     let get = |label: &str, case: &str| table.by.get(label).and_then(|t| t.get(case)).copied();
     let mut per_case = Vec::new();
     let unavoidable: BTreeMap<&str, Option<f64>> = cases
@@ -264,8 +270,9 @@ fn family_report(
                 .filter(|pc| {
                     let best = pc
                         .rms_position_mm
-                        .values()
-                        .copied()
+                        .iter()
+                        .filter(|(r, _)| r.as_str() != paper)
+                        .map(|(_, v)| *v)
                         .fold(f64::INFINITY, f64::min);
                     pc.rms_position_mm[row] <= WIN_MARGIN * best
                 })

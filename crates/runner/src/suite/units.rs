@@ -28,6 +28,9 @@ pub struct Sweep {
     pub values: Vec<f64>,
 }
 
+/// Label of the type-II paper's law (`kind = "osc_type2"`, `variant = "paper"`) in the suite.
+pub const PAPER_LABEL: &str = "osc_type2_paper";
+
 /// The default sweeps of the fair baselines: DLS λ_max and SVF σ0, each over two decades
 /// around its default.
 pub fn default_sweeps() -> Vec<Sweep> {
@@ -116,6 +119,13 @@ pub fn controller_set(sweeps: &[Sweep]) -> Result<Vec<ControllerEntry>, RunnerEr
             sweep: None,
         })
         .collect();
+    // the type-II paper's law, reported as its own row beside the need law
+    out.push(ControllerEntry {
+        label: PAPER_LABEL.into(),
+        toml: "kind = \"osc_type2\"\nvariant = \"paper\"\n".into(),
+        kind: "osc_type2".into(),
+        sweep: None,
+    });
     for sw in sweeps {
         for v in &sw.values {
             let label = format!("{}:{}={v:?}", sw.kind, sw.param);

@@ -67,12 +67,15 @@ pub struct OscType2Params {
     pub hysteresis: f64,
     /// "Boundary excluded" for the internal test: σ̃_min < ε_i only counts as internal when the
     /// boundary indicator is ≥ this multiple of ε_b, or an internal determinant factor is
-    /// flagged by the analysis. Default 2 [STAND-IN].
+    /// flagged by the analysis. Default 3 [STAND-IN: on the stand-in arms σ̃_min falls below
+    /// ε_i = 0.035 with the elbow about 10° from straight, so an exclusion of 2 (≈ 10°) let the
+    /// straightening arm be taken for an internal singularity just before the boundary test
+    /// could fire; 3 (≈ 15°) keeps the nearly straight arm on the boundary branch].
     pub boundary_exclusion: f64,
     /// Time-to-boundary look-ahead (s): the boundary test also fires when the indicator,
     /// extrapolated with its current rate of decrease, would drop below ε_b within this time
-    /// (the arm may reach the boundary faster than it can brake; 0 = the seed's pure
-    /// threshold). Default 0.05 [STAND-IN, our addition].
+    /// (our addition: the arm may reach the boundary faster than it can brake). Default 0, the
+    /// type-II paper's pure threshold: the fold-back starts once the arm is inside the region.
     pub boundary_lookahead: f64,
     /// Fold-back force Jacobian. Default `last_full_rank`.
     pub boundary_jacobian: BoundaryJacobian,
@@ -128,8 +131,8 @@ impl Default for OscType2Params {
             epsilon_boundary: 5f64.to_radians().sin(),
             epsilon_internal: 0.035,
             hysteresis: 1.2,
-            boundary_exclusion: 2.0,
-            boundary_lookahead: 0.05,
+            boundary_exclusion: 3.0,
+            boundary_lookahead: 0.0,
             boundary_jacobian: BoundaryJacobian::LastFullRank,
             fold_back_speed: 0.2,
             fold_back_target: 2.0,
