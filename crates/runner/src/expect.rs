@@ -329,3 +329,37 @@ pub fn check_expectations(s: &Scenario, runs: &[(String, &RunOutput)]) -> Vec<St
     }
     fails
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trace of statuses (`f` fold-back, `t` tracking) and boundary-region flags (`1` inside).
+    fn trace(status: &str, inside: &str) -> Trace {
+        let code = |c| match c {
+            'f' => Status::BoundaryFoldBack.code(),
+            _ => Status::Tracking.code(),
+        };
+        Trace {
+            status: status.chars().map(code).collect(),
+            in_boundary_region: inside.chars().map(|c| c == '1').collect(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn folds_back_needs_a_fold_back_that_enters_the_region_and_ends_outside_it() {
+        // in, then out, under one fold-back
+        assert!(folds_back(&trace("ttffffftt", "001100000")));
+        // the fold-back starts before the region and brings the arm out: still a fold-back
+        assert!(folds_back(&trace("tffffft", "0001000")));
+        // never in the region (folded back before it)
+        assert!(!folds_back(&trace("ttfffftt", "00000000")));
+        // still in the region when the fold-back ends
+        assert!(!folds_back(&trace("ttffffftt", "000111111")));
+        // in the region, but no fold-back reported there
+        assert!(!folds_back(&trace("tttffftt", "11000000")));
+        // the run ends inside the region under the fold-back
+        assert!(!folds_back(&trace("ttfff", "00111")));
+    }
+}

@@ -161,6 +161,7 @@ fn run_writes_a_recording_and_json_summary() {
         "max_orientation_error",
         "min_sigma",
         "time_in_singular_region",
+        "time_in_boundary_region",
         "max_joint_velocity",
         "max_torque",
         "nan_count",
