@@ -70,7 +70,7 @@ pub struct OscType2Params {
     /// flagged by the analysis. Default 3 [STAND-IN: on the stand-in arms σ̃_min falls below
     /// ε_i = 0.035 with the elbow about 10° from straight, so an exclusion of 2 (≈ 10°) let the
     /// straightening arm be taken for an internal singularity just before the boundary test
-    /// could fire; 3 (≈ 15°) keeps the nearly straight arm on the boundary branch].
+    /// could fire; 3 (≈ 15°) keeps the nearly straight arm on the boundary side of the test].
     pub boundary_exclusion: f64,
     /// Time-to-boundary look-ahead (s): the boundary test also fires when the indicator,
     /// extrapolated with its current rate of decrease, would drop below ε_b within this time
