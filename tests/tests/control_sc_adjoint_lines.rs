@@ -197,7 +197,7 @@ fn seeds_from_env(default: &str) -> Vec<u64> {
 /// The wide measurement (not part of the default run): `SC_LINE_SEEDS=1-20 cargo test -p
 /// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "a measurement over many lines: SC_LINE_SEEDS=1-20 ... -- --ignored --nocapture sweep"]
 fn sweep() {
     let seeds = seeds_from_env("1-10");
     let starts = match std::env::var("SC_LINE_START").as_deref() {
@@ -252,7 +252,7 @@ fn sweep() {
 /// `SC_ARM=puma_wrist SC_MOTION=rotation SC_START=through SC_SEED=4 cargo test -p
 /// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture print_scenario`.
 #[test]
-#[ignore]
+#[ignore = "a tool, not a check: prints one line's scenario (SC_ARM, SC_MOTION, SC_START, SC_SEED)"]
 fn print_scenario() {
     let name = std::env::var("SC_ARM").unwrap_or_else(|_| "puma_wrist".into());
     let arm = arms().into_iter().find(|a| a.name == name).expect("SC_ARM");

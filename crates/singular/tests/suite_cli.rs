@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 
 use singular_tests::{python_with, target_dir, workspace_root};
 
-/// 10 cases (one per family) × 4 controllers = 40 units. Seed 5 is a test seed; the published
+/// 10 cases (one per family) × 5 controllers = 50 units. Seed 5 is a test seed; the published
 /// suite uses seed 7.
 const SUITE: [&str; 8] = [
     "--seed",
@@ -73,7 +73,9 @@ fn local() -> PathBuf {
 fn same_seed_same_report_and_shards_merge_byte_identical() {
     let a = local();
     let units = std::fs::read_dir(a.join("units")).expect("units").count();
-    assert_eq!(units, 40, "10 cases × 4 controllers");
+    // the first 10 families are torque families: osc_type2, osc_svf, osc_dls, osc_type2_paper
+    // and the one sweep point
+    assert_eq!(units, 50, "10 cases × 5 controllers");
     // a second local run of the same seed, from scratch
     let b = scratch("local_again");
     ok(&suite(&[], &b), "second local suite");
