@@ -85,6 +85,11 @@ fn xarm7_friction() {
 }
 
 #[test]
+fn pr2_torso_line() {
+    run_published("pr2_torso_line.toml");
+}
+
+#[test]
 fn z1_shoulder() {
     run_published("z1_shoulder.toml");
 }
@@ -98,6 +103,7 @@ fn every_published_scenario_is_tested() {
         "panda_line.toml",
         "z1_shoulder.toml",
         "xarm7_friction.toml",
+        "pr2_torso_line.toml",
     ];
     for entry in std::fs::read_dir(workspace_root().join("scenarios/published")).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().to_string();

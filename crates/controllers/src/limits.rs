@@ -3,6 +3,14 @@
 //! Velocities are scaled as a whole vector (direction preserved: the task direction of a
 //! resolved-rate command and the SC direction stay exact); torques are clipped per joint
 //! (gravity compensation of the unsaturated joints is kept).
+//!
+//! A joint whose velocity limit is *tight*, below [`TIGHT_VELOCITY_RATIO`] of the median limit
+//! (a PR2 or TIAGo torso at 0.013 or 0.07 m/s beside arm joints at 2–3 rad/s), would make that
+//! whole-vector scale stop the arm. It is saturated on its own instead, before the scale, the
+//! way [`joint_stops`] holds a joint at its stop: the velocity laws clamp it to its limit and
+//! re-solve the task motion it loses in the other joints. An arm without a tight joint is
+//! unchanged. (The torque laws do not do this yet: bounding a tight joint's acceleration made
+//! them track the PR2 worse, not better.)
 
 pub(crate) mod joint_stops;
 
@@ -11,6 +19,10 @@ pub use joint_stops::{STOP_ACCEL_RATE, STOP_DAMPING, STOP_MARGIN, STOP_RATE};
 use nalgebra::DVector;
 use singular_model::RobotModel;
 
+/// A velocity limit below this share of the arm's median limit is tight (saturated per joint).
+/// [STAND-IN]
+pub const TIGHT_VELOCITY_RATIO: f64 = 0.2;
+
 /// Per-joint limits copied from the model at build time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLimitSet {
@@ -18,15 +30,40 @@ pub struct JointLimitSet {
     pub velocity: Vec<f64>,
     /// Effort limits (N·m or N), > 0, may be `inf`.
     pub effort: Vec<f64>,
+    /// The velocity limit of each tight joint, `inf` for the others.
+    pub tight_velocity: Vec<f64>,
 }
 
 impl JointLimitSet {
     /// From the model.
     pub fn from_model(model: &RobotModel) -> Self {
+        let velocity: Vec<f64> = model.joints().iter().map(|j| j.limits.velocity).collect();
+        let mut finite: Vec<f64> = velocity.iter().copied().filter(|v| v.is_finite()).collect();
+        finite.sort_by(f64::total_cmp);
+        let median = finite
+            .get(finite.len() / 2)
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        let tight_velocity = velocity
+            .iter()
+            .map(|&v| {
+                if v < TIGHT_VELOCITY_RATIO * median {
+                    v
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
         JointLimitSet {
-            velocity: model.joints().iter().map(|j| j.limits.velocity).collect(),
             effort: model.joints().iter().map(|j| j.limits.effort).collect(),
+            velocity,
+            tight_velocity,
         }
+    }
+
+    /// Whether some joint has a tight velocity limit.
+    pub fn any_tight(&self) -> bool {
+        self.tight_velocity.iter().any(|v| v.is_finite())
     }
 
     /// The smallest velocity limit (rad/s).

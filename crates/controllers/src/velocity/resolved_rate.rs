@@ -173,14 +173,26 @@ impl<M: VelocityMethod> Controller for ResolvedRate<M> {
             self.sol.set_invalid();
             return &self.sol;
         }
+        // tight joints saturated on their own first, the task re-solved in the others
+        let held_tight = if self.limits.any_tight() {
+            self.stops.hold_velocity(
+                &ctx.kin.q,
+                &mut self.sol.command,
+                &self.j_scaled,
+                &self.limits.tight_velocity,
+            )
+        } else {
+            0
+        };
         let s = scale_to_limits(&mut self.sol.command, &self.limits.velocity);
         self.sol.diagnostics.saturation_scale = s;
-        let held = self.stops.hold_velocity(
-            &ctx.kin.q,
-            &mut self.sol.command,
-            &self.j_scaled,
-            &self.limits.velocity,
-        );
+        let held = held_tight
+            + self.stops.hold_velocity(
+                &ctx.kin.q,
+                &mut self.sol.command,
+                &self.j_scaled,
+                &self.limits.velocity,
+            );
         if s < 1.0 || held > 0 {
             self.sol.diagnostics.saturated = true;
             if self.sol.status == Status::Tracking {
