@@ -140,8 +140,6 @@ pub enum Family {
     Xarm7ElbowRapier,
     /// Velocity-level methods on lines exactly through a PUMA 560 wrist-singular pose (q5 = 0).
     ThroughPumaWrist,
-    /// The same through an NTU-arm wrist-singular pose (c5 = 0).
-    ThroughNtuWrist,
     /// The same through an NTU-arm shoulder-singular pose (s2 = 0).
     ThroughNtuShoulder,
     /// The same through an A-arm wrist-singular pose (s5 = 0).
@@ -209,7 +207,6 @@ impl Family {
             Family::Xarm7Elbow => "xarm7_elbow",
             Family::Xarm7ElbowRapier => "xarm7_elbow_rapier",
             Family::ThroughPumaWrist => "through_puma_wrist",
-            Family::ThroughNtuWrist => "through_ntu_wrist",
             Family::ThroughNtuShoulder => "through_ntu_shoulder",
             Family::ThroughAArmWrist => "through_a_arm_wrist",
             Family::ThroughAArmShoulder => "through_a_arm_shoulder",
@@ -273,7 +270,6 @@ impl Family {
         matches!(
             self,
             Family::ThroughPumaWrist
-                | Family::ThroughNtuWrist
                 | Family::ThroughNtuShoulder
                 | Family::ThroughAArmWrist
                 | Family::ThroughAArmShoulder
@@ -515,10 +511,6 @@ impl<'a> Draw<'a> {
                 index: 4,
                 value: 0.0,
             }),
-            Family::ThroughNtuWrist => {
-                let value = self.sign() * std::f64::consts::FRAC_PI_2;
-                self.through(SingularSet::Joint { index: 4, value })
-            }
             Family::ThroughNtuShoulder => self.through(SingularSet::Joint {
                 index: 1,
                 value: 0.0,
