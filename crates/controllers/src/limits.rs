@@ -7,7 +7,7 @@
 //! A joint whose velocity limit is *tight*, below [`TIGHT_VELOCITY_RATIO`] of the median limit
 //! (a PR2 or TIAGo torso at 0.013 or 0.07 m/s beside arm joints at 2–3 rad/s), would make that
 //! whole-vector scale stop the arm. It is saturated on its own instead, before the scale, the
-//! way [`joint_stops`] holds a joint at its stop: the velocity laws clamp it to its limit and
+//! way the joint-stop law holds a joint at its stop: the velocity laws clamp it to its limit and
 //! re-solve the task motion it loses in the other joints. An arm without a tight joint is
 //! unchanged. (The torque laws do not do this yet: bounding a tight joint's acceleration made
 //! them track the PR2 worse, not better.)

@@ -265,7 +265,7 @@ impl Family {
     }
 
     /// Whether the family runs the velocity-level methods and is judged by its path
-    /// ([`super::through`]) rather than by the torque laws' timed error.
+    /// (the `through` report) rather than by the torque laws' timed error.
     pub fn velocity_level(self) -> bool {
         matches!(
             self,
