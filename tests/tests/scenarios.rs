@@ -65,6 +65,7 @@ scenario_tests! {
     type2_torque_bound => "type2_torque_bound.toml",
     controllability_planar3r_type1 => "controllability_planar3r_type1.toml",
     controllability_planar3r_type2 => "controllability_planar3r_type2.toml",
+    controllability_planar3r_type2_pass => "controllability_planar3r_type2_pass.toml",
     sc_adjoint_patterns => "sc_adjoint_patterns.toml",
     puma560_wrist => "puma560_wrist.toml",
     sc_adjoint_wrist_pass => "sc_adjoint_wrist_pass.toml",

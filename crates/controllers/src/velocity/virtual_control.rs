@@ -16,6 +16,13 @@
 //! demand along ũ_s lies on the side the null motion can reach (`ũ_sᵀ ẋ̃_r · c > 0`; the tip
 //! moves by `σ̃_s s + ½ c s²` along ũ_s). Otherwise it is held at 0, which stops the
 //! enter/leave cycle at a Type-2 border with an unreachable goal.
+//!
+//! The Type-2 pass: an arm that arrives at a Type-2 point moving along ṽ_s, with its goal
+//! lying through the singularity, keeps that joint velocity across the singular band and so
+//! passes the singular set onto the other branch, as the paper's local accessibility allows
+//! (the tip moves only to second order there; the alternative, turning back on the same
+//! branch, needs the null-direction speed reversed in one tick). It is reported as
+//! `escape_through`.
 
 use nalgebra::{DVector, Vector6};
 use serde::{Deserialize, Serialize};
@@ -63,6 +70,10 @@ pub struct VirtualControlParams {
     /// rad). Default 0.1 [STAND-IN: exact Type-1 points give 0, the planar 3R's θ2 = 0 gives
     /// about 1].
     pub type2_rate: f64,
+    /// Pass a Type-2 point the arm arrives at along its null direction
+    /// ([`VirtualControl`]'s Type-2 pass); `false` holds the free component as at an unreachable
+    /// goal and turns the arm back on its branch. Default `true`.
+    pub type2_pass: bool,
     /// Task rows. Default `full`.
     pub task: TaskSelection,
 }
@@ -77,6 +88,7 @@ impl Default for VirtualControlParams {
             symmetry_breaking: 1.0,
             gain: 20.0,
             type2_rate: 0.1,
+            type2_pass: true,
             task: TaskSelection::Full,
         }
     }
@@ -158,6 +170,20 @@ pub struct VirtualControl {
     singular_prev: [bool; 6],
     zeta: DVector<f64>,
     fold: crate::fold_rate::FoldRateWorkspace,
+    pass: Type2Pass,
+}
+
+/// State of the Type-2 pass ([`Type2Pass::step`]).
+#[derive(Debug, Clone)]
+struct Type2Pass {
+    /// The last tick's command q̇ (what the arm moved with).
+    command_prev: DVector<f64>,
+    /// The joint velocity along ṽ_s held while passing.
+    velocity: DVector<f64>,
+    /// Time left of the current pass (s); 0 when not passing.
+    left: f64,
+    /// The joints' velocity limits (rad/s or m/s; `inf` where none).
+    velocity_limit: Vec<f64>,
 }
 
 impl VirtualControl {
@@ -181,6 +207,12 @@ impl VirtualControl {
                     .map(|j| j.kind.is_rotational())
                     .collect(),
             ),
+            pass: Type2Pass {
+                command_prev: DVector::zeros(model.dof()),
+                velocity: DVector::zeros(model.dof()),
+                left: 0.0,
+                velocity_limit: model.joints().iter().map(|j| j.limits.velocity).collect(),
+            },
         })
     }
 }
@@ -194,6 +226,9 @@ impl VelocityMethod for VirtualControl {
 
     fn reset(&mut self) {
         self.singular_prev = [false; 6];
+        self.pass.command_prev.fill(0.0);
+        self.pass.velocity.fill(0.0);
+        self.pass.left = 0.0;
     }
 
     fn solve(&mut self, input: &VelocityInput<'_>, sol: &mut Solution) {
@@ -212,6 +247,7 @@ impl VelocityMethod for VirtualControl {
             singular[i] = svd.sigma[i] < level;
             any |= singular[i];
         }
+        let singular_prev = self.singular_prev;
         self.singular_prev = singular;
         let mut potential = 0.0;
         let align =
@@ -261,6 +297,7 @@ impl VelocityMethod for VirtualControl {
         // Type-1 or Type-2: c = ũ_sᵀ W dJ[ṽ_s] ṽ_s of the smallest mode
         let mut type2 = false;
         let mut reachable = true;
+        let mut passing = false;
         if singular[last] && last < svd.v.ncols() {
             let kin = input.ctx.kin;
             let c = crate::fold_rate::fold_rate(
@@ -278,6 +315,21 @@ impl VelocityMethod for VirtualControl {
             }
             type2 = c.abs() > self.params.type2_rate;
             reachable = !type2 || demand * c > 0.0;
+            let band = 2.0 * eps * self.params.hysteresis;
+            passing = type2
+                && self.params.type2_pass
+                && self.pass.step(
+                    svd,
+                    last,
+                    c,
+                    demand,
+                    singular_prev[last],
+                    band,
+                    input.ctx.dt,
+                );
+        }
+        if !passing {
+            self.pass.left = 0.0;
         }
         // the singular modes are a suffix of the sorted spectrum: rank = leading regular modes
         let rank = singular
@@ -290,6 +342,13 @@ impl VelocityMethod for VirtualControl {
             input.xdot_scaled,
             rank,
             |i| {
+                if passing && i == last {
+                    let mut z = 0.0;
+                    for row in 0..svd.v.nrows() {
+                        z += svd.v[(row, i)] * self.pass.velocity[row];
+                    }
+                    return z;
+                }
                 if !align || !reachable {
                     return 0.0;
                 }
@@ -307,6 +366,8 @@ impl VelocityMethod for VirtualControl {
         );
         sol.status = if r == 0 {
             Status::Tracking
+        } else if passing {
+            Status::EscapeThrough
         } else if align && potential > 1e-9 && !type2 {
             Status::SelfMotion
         } else {
@@ -315,5 +376,58 @@ impl VelocityMethod for VirtualControl {
         sol.diagnostics.task_rank = m.saturating_sub(r);
         sol.diagnostics.potential = potential;
         sol.diagnostics.filter = eps;
+        self.pass.command_prev.copy_from(&sol.command);
+    }
+}
+
+impl Type2Pass {
+    /// `(ṽ_s, c, ũ_sᵀ ẋ̃_r, last tick's q̇) => passing?`: the Type-2 pass. On the tick the
+    /// smallest mode enters the singular band while the arm moves along ṽ_s towards the singular
+    /// set (`c · ṽ_sᵀ q̇ < 0`: the signed σ̃_s = σ̃_s + c s falls) and the demand still points
+    /// beyond it (`c · ũ_sᵀ ẋ̃_r < 0`, the side the singular set bounds: the goal lies through
+    /// the singularity, not back on the branch the arm came from), and that motion was within
+    /// the joints' velocity limits (a faster one was scaled down and the arm lags), the joint
+    /// velocity along ṽ_s is
+    /// kept (`velocity`) until the mode is regular again on the other side, or for twice
+    /// the time that speed needs to cross the band (`2 · band / |c ṽ_sᵀ q̇|`, band = 2εh). Mamunuzzaman and
+    /// Mareczek (2023) §5: at a Type-2 point only the null direction moves, and moving along it
+    /// passes the singularity; holding it at 0 (the behaviour without the pass) stops the arm on
+    /// the border and turns it back on the branch it came from.
+    fn step(
+        &mut self,
+        svd: &singular_analysis::Svd,
+        last: usize,
+        c: f64,
+        demand: f64,
+        was_singular: bool,
+        band: f64,
+        dt: f64,
+    ) -> bool {
+        if self.left > 0.0 {
+            self.left -= dt;
+            return true;
+        }
+        if was_singular {
+            return false;
+        }
+        let v_s = svd.v.column(last);
+        let speed = v_s.dot(&self.command_prev);
+        if c * speed >= 0.0 || speed.abs() < 1e-9 || demand * c >= 0.0 {
+            return false;
+        }
+        // an approach faster than the joints can go was scaled down: the arm lags its goal, which
+        // may already have turned back, and a pass at the scaled speed would fall further behind
+        let lagging = self
+            .command_prev
+            .iter()
+            .zip(&self.velocity_limit)
+            .any(|(v, l)| v.abs() > *l);
+        if lagging {
+            return false;
+        }
+        self.velocity.copy_from(&v_s);
+        self.velocity *= speed;
+        self.left = 2.0 * band / (c * speed).abs();
+        true
     }
 }
