@@ -59,7 +59,10 @@ pub struct VirtualControlParams {
     pub hysteresis: f64,
     /// What drives the null components. Default `align`.
     pub null_input: NullInput,
-    /// k_null (rad/s per unit of ∇V). Default 2 [STAND-IN].
+    /// k_null (rad/s per unit of ∇V). Default 6 [STAND-IN: on five fans of 24 line directions
+    /// from next to the planar 3R's θ2 = π (start 0.03–0.08 rad from it), 2 gave a worst RMS
+    /// error of 19–56 mm and 4 directions worse than DLS, 6 gave 9–25 mm and one within 0.05 mm
+    /// of DLS; 10 and 20 were no better].
     pub null_gain: f64,
     /// κ of the symmetry-breaking term added along the smallest mode's null direction
     /// ([`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
@@ -70,6 +73,10 @@ pub struct VirtualControlParams {
     /// rad). Default 0.1 [STAND-IN: exact Type-1 points give 0, the planar 3R's θ2 = 0 gives
     /// about 1].
     pub type2_rate: f64,
+    /// With the goal at rest, the pose error below which the null components are not driven
+    /// (m; the test is `L |W e| < rest_tolerance`, orientation errors counted at the
+    /// characteristic length L). Default 1e-3 m [STAND-IN].
+    pub rest_tolerance: f64,
     /// Pass a Type-2 point the arm arrives at along its null direction
     /// ([`VirtualControl`]'s Type-2 pass); `false` holds the free component as at an unreachable
     /// goal and turns the arm back on its branch. Default `true`.
@@ -84,10 +91,11 @@ impl Default for VirtualControlParams {
             epsilon: 0.01,
             hysteresis: 1.2,
             null_input: NullInput::Align,
-            null_gain: 2.0,
+            null_gain: 6.0,
             symmetry_breaking: 1.0,
             gain: 20.0,
             type2_rate: 0.1,
+            rest_tolerance: 1e-3,
             type2_pass: true,
             task: TaskSelection::Full,
         }
@@ -110,6 +118,7 @@ impl VirtualControlParams {
         non_negative("symmetry_breaking", self.symmetry_breaking)?;
         non_negative("gain", self.gain)?;
         non_negative("type2_rate", self.type2_rate)?;
+        non_negative("rest_tolerance", self.rest_tolerance)?;
         Ok(())
     }
 }
@@ -250,17 +259,25 @@ impl VelocityMethod for VirtualControl {
         let singular_prev = self.singular_prev;
         self.singular_prev = singular;
         let mut potential = 0.0;
-        let align =
-            self.params.null_input == NullInput::Align && any && self.params.null_gain > 0.0;
-        if align {
+        // the direction the null motion aligns to: the closed-loop demand ẋ̃_r. With the goal at
+        // rest and the error below `rest_tolerance` there is none: aligning to the direction of
+        // a small residual error moved the tip along ũ_s (a band mode's σ̃_s is not 0), which
+        // grew that error and the drive with it.
+        let mut d = Vector6::zeros();
+        if self.params.null_input == NullInput::Align && any && self.params.null_gain > 0.0 {
             let x = input.xdot_scaled;
             let nx = x.norm();
-            let mut d = Vector6::zeros();
-            if nx > 0.0 {
+            let at_rest = input.ctx.goal.sample(input.ctx.t).twist() == Vector6::zeros();
+            let settled =
+                at_rest && nx < self.params.gain * self.params.rest_tolerance / input.length;
+            if nx > 0.0 && !settled {
                 for i in 0..m {
                     d[i] = x[i] / nx;
                 }
             }
+        }
+        let align = d.iter().any(|x| *x != 0.0);
+        if align {
             let kin = input.ctx.kin;
             potential = alignment_potential(
                 &kin.jacobian,
