@@ -3,23 +3,20 @@
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Vector3, Vector6};
 use singular_model::RobotModel;
 
+use crate::forward::{ChainJoint, Coeffs};
 use crate::spatial::{Inertia, Motion};
 
 /// Model constants in the form the hot loop wants (rotation matrices instead of quaternions).
 #[derive(Debug, Clone)]
 pub(crate) struct Compiled {
-    pub tree_rot: Vec<Matrix3<f64>>,
-    pub tree_pos: Vec<Vector3<f64>>,
-    /// Whether `tree_rot[i]` is exactly the identity (then FK skips the product).
-    pub tree_rot_identity: Vec<bool>,
-    pub axis: Vec<Vector3<f64>>,
+    /// The joints as the chain walk wants them (origins and axes as product coefficients).
+    pub chain: Vec<ChainJoint>,
     pub rotational: Vec<bool>,
-    /// 0, 1, 2 when the axis is exactly x, y or z (cheap rotation), 3 otherwise.
-    pub axis_kind: Vec<u8>,
-    /// Body the tip is fixed to (`None`: the root) and the tip pose in that body.
+    /// Body the tip is fixed to (`None`: the root) and the tip pose in that body (the rotation
+    /// by its columns).
     pub tip_body: Option<usize>,
-    pub body_from_tip_rot: Matrix3<f64>,
-    pub body_from_tip_pos: Vector3<f64>,
+    pub body_from_tip_rot: [Coeffs; 3],
+    pub body_from_tip_pos: Coeffs,
     pub com: Vec<Vector3<f64>>,
     pub inertia: Vec<Matrix3<f64>>,
     pub mass: Vec<f64>,
@@ -30,35 +27,23 @@ impl Compiled {
         let j = model.joints();
         let tip = model.link(model.tip());
         Compiled {
-            tree_rot: j
+            chain: j
                 .iter()
-                .map(|j| *j.parent_from_joint.rotation.to_rotation_matrix().matrix())
-                .collect(),
-            tree_pos: j
-                .iter()
-                .map(|j| j.parent_from_joint.translation.vector)
-                .collect(),
-            tree_rot_identity: j
-                .iter()
-                .map(|j| {
-                    *j.parent_from_joint.rotation.to_rotation_matrix().matrix()
-                        == Matrix3::identity()
+                .map(|j| ChainJoint {
+                    origin_rot: Coeffs::columns(
+                        j.parent_from_joint.rotation.to_rotation_matrix().matrix(),
+                    ),
+                    origin_pos: Coeffs::new(&j.parent_from_joint.translation.vector),
+                    axis: Coeffs::new(&j.axis),
+                    rotational: j.kind.is_rotational(),
                 })
                 .collect(),
-            axis: j.iter().map(|j| j.axis.into_inner()).collect(),
             rotational: j.iter().map(|j| j.kind.is_rotational()).collect(),
-            axis_kind: j
-                .iter()
-                .map(|j| {
-                    let a = j.axis.into_inner();
-                    (0..3)
-                        .find(|&k| a[k] == 1.0 && a.iter().filter(|v| **v == 0.0).count() == 2)
-                        .map_or(3, |k| k as u8)
-                })
-                .collect(),
             tip_body: tip.body.map(|b| b.index()),
-            body_from_tip_rot: *tip.body_from_link.rotation.to_rotation_matrix().matrix(),
-            body_from_tip_pos: tip.body_from_link.translation.vector,
+            body_from_tip_rot: Coeffs::columns(
+                tip.body_from_link.rotation.to_rotation_matrix().matrix(),
+            ),
+            body_from_tip_pos: Coeffs::new(&tip.body_from_link.translation.vector),
             com: model.bodies().iter().map(|b| b.com).collect(),
             inertia: model.bodies().iter().map(|b| b.inertia_about_com).collect(),
             mass: model.bodies().iter().map(|b| b.mass).collect(),
@@ -96,6 +81,8 @@ pub struct KinematicsData {
     pub bias_acceleration: Vector6<f64>,
     pub(crate) vel: Vec<Motion>,
     pub(crate) tip_pos: Vector3<f64>,
+    /// `(sin q_i, cos q_i)` of the rotational joints, scratch of the position stage.
+    pub(crate) sin_cos: Vec<(f64, f64)>,
 }
 
 impl KinematicsData {
@@ -115,6 +102,7 @@ impl KinematicsData {
             bias_acceleration: Vector6::zeros(),
             vel: vec![Motion::default(); n],
             tip_pos: Vector3::zeros(),
+            sin_cos: vec![(0.0, 1.0); n],
         }
     }
 

@@ -8,10 +8,9 @@ use singular_model::{LinkId, RobotModel};
 
 use crate::KinematicsData;
 
-/// Rotation by `angle` about the unit `axis` (Rodrigues).
+/// Rotation by the angle of sine `s` and cosine `c` about the unit `axis` (Rodrigues).
 #[inline]
-pub(crate) fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
+pub(crate) fn axis_angle(axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(
@@ -28,47 +27,147 @@ pub(crate) fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 }
 
 /// A 3 × 3 matrix as its columns (nalgebra's storage order): `m[c][r]`.
-type Cols = [[f64; 3]; 3];
+pub(crate) type Cols = [[f64; 3]; 3];
 
-/// `a · b`, each entry summed as nalgebra's product sums it (`(a_r0 b_0c + a_r1 b_1c) + a_r2
-/// b_2c`, one rounding per operation), so the same bits, without its per-column dispatch.
+/// A constant vector that FK multiplies a rotation by (a column of a joint origin's rotation, a
+/// joint origin, a joint axis), with the terms the product can drop: `code` 0..=7 is the set of
+/// entries that are not exactly zero (bit k: entry k), `8 + k` says the vector is exactly `e_k`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Coeffs {
+    pub v: [f64; 3],
+    pub code: u8,
+}
+
+impl Coeffs {
+    pub(crate) fn new(v: &Vector3<f64>) -> Self {
+        let v = v.data.0[0];
+        let mask: u8 = (0..3u8)
+            .filter(|&k| v[k as usize] != 0.0)
+            .fold(0, |m, k| m | 1 << k);
+        let k = mask.trailing_zeros() as u8;
+        let code = match mask {
+            1 | 2 | 4 if v[k as usize] == 1.0 => 8 + k,
+            m => m,
+        };
+        Coeffs { v, code }
+    }
+
+    /// The three columns of `m`.
+    pub(crate) fn columns(m: &Matrix3<f64>) -> [Coeffs; 3] {
+        [0, 1, 2].map(|c| Coeffs::new(&m.column(c).into_owned()))
+    }
+}
+
+/// `a · v`, the terms of `v`'s exactly-zero entries dropped and `a · e_k` read as column k: the
+/// other terms summed as nalgebra's product sums them (`(a_0 v_0 + a_1 v_1) + a_2 v_2`, one
+/// rounding per operation), so a nonzero entry has the same bits (a zero term adds nothing to a
+/// nonzero sum) and an exactly-zero one may differ in sign.
+#[inline(always)]
+fn mul_coeffs(a: &Cols, v: &Coeffs) -> [f64; 3] {
+    let [x, y, z] = v.v;
+    let [a0, a1, a2] = a;
+    let t1 = |u: &[f64; 3], s: f64| [u[0] * s, u[1] * s, u[2] * s];
+    let t2 = |u: &[f64; 3], s: f64, w: &[f64; 3], t: f64| {
+        [
+            u[0] * s + w[0] * t,
+            u[1] * s + w[1] * t,
+            u[2] * s + w[2] * t,
+        ]
+    };
+    match v.code {
+        0b001 => t1(a0, x),
+        0b010 => t1(a1, y),
+        0b100 => t1(a2, z),
+        0b011 => t2(a0, x, a1, y),
+        0b101 => t2(a0, x, a2, z),
+        0b110 => t2(a1, y, a2, z),
+        0b111 => {
+            let mut out = [0.0; 3];
+            for (r, o) in out.iter_mut().enumerate() {
+                *o = a0[r] * x + a1[r] * y + a2[r] * z;
+            }
+            out
+        }
+        8 => *a0,
+        9 => *a1,
+        10 => *a2,
+        _ => [0.0; 3],
+    }
+}
+
+/// `a · m` for `m` given by its columns, each as [`mul_coeffs`] computes it.
+#[inline(always)]
+fn mul_cols(a: &Cols, m: &[Coeffs; 3]) -> Cols {
+    [
+        mul_coeffs(a, &m[0]),
+        mul_coeffs(a, &m[1]),
+        mul_coeffs(a, &m[2]),
+    ]
+}
+
+/// `p + a · v`; `p` as it is when `v` is zero.
+#[inline(always)]
+fn add_mul(p: &[f64; 3], a: &Cols, v: &Coeffs) -> [f64; 3] {
+    if v.code == 0 {
+        return *p;
+    }
+    let d = mul_coeffs(a, v);
+    [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
+}
+
+/// `a · b`, each entry summed as nalgebra's product sums it.
 #[inline(always)]
 fn mul_mat(a: &Cols, b: &Cols) -> Cols {
     let mut m = [[0.0; 3]; 3];
     for (mc, bc) in m.iter_mut().zip(b) {
-        *mc = mul_vec(a, bc);
+        for (r, o) in mc.iter_mut().enumerate() {
+            *o = a[0][r] * bc[0] + a[1][r] * bc[1] + a[2][r] * bc[2];
+        }
     }
     m
 }
 
-/// `a · v`, summed as nalgebra's product sums it.
+/// `r · Rot(axis, angle)` for `(s, c) = angle.sin_cos()`, with the column-mixing shortcut for
+/// the coordinate axes.
 #[inline(always)]
-fn mul_vec(a: &Cols, v: &[f64; 3]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    for (r, o) in out.iter_mut().enumerate() {
-        *o = a[0][r] * v[0] + a[1][r] * v[1] + a[2][r] * v[2];
+fn rotate_about(r: &Cols, axis: &Coeffs, (s, c): (f64, f64)) -> Cols {
+    // rotating about e_k mixes the other two columns: (c_a, c_b) -> (c c_a + s c_b, -s c_a + c c_b)
+    let mix = |ca: &[f64; 3], cb: &[f64; 3]| {
+        let mut out = [[0.0; 3]; 2];
+        for k in 0..3 {
+            out[0][k] = ca[k] * c + cb[k] * s;
+            out[1][k] = cb[k] * c - ca[k] * s;
+        }
+        out
+    };
+    let [c0, c1, c2] = r;
+    match axis.code {
+        8 => {
+            let [n1, n2] = mix(c1, c2);
+            [*c0, n1, n2]
+        }
+        9 => {
+            let [n2, n0] = mix(c2, c0);
+            [n0, *c1, n2]
+        }
+        10 => {
+            let [n0, n1] = mix(c0, c1);
+            [n0, n1, *c2]
+        }
+        _ => mul_mat(r, &axis_angle(&Vector3::from(axis.v), s, c).data.0),
     }
-    out
 }
 
-/// `r · Rot(axis, angle)`, with the column-mixing shortcut for the coordinate axes.
-#[inline]
-fn rotate_about(r: &Cols, kind: u8, axis: &Vector3<f64>, angle: f64) -> Cols {
-    let (a, b) = match kind {
-        0 => (1, 2),
-        1 => (2, 0),
-        2 => (0, 1),
-        _ => return mul_mat(r, &axis_angle(axis, angle).data.0),
-    };
-    // rotating about e_k mixes the other two columns: (c_a, c_b) -> (c c_a + s c_b, -s c_a + c c_b)
-    let (s, c) = angle.sin_cos();
-    let mut out = *r;
-    let (ca, cb) = (r[a], r[b]);
-    for k in 0..3 {
-        out[a][k] = ca[k] * c + cb[k] * s;
-        out[b][k] = cb[k] * c - ca[k] * s;
-    }
-    out
+/// One joint as the chain walk wants it: its `parent_from_joint` origin and its axis.
+#[derive(Debug, Clone)]
+pub(crate) struct ChainJoint {
+    /// Columns of the origin's rotation: `world_from_joint = world_from_parent · this`.
+    pub origin_rot: [Coeffs; 3],
+    /// The origin's translation, in the parent body's frame.
+    pub origin_pos: Coeffs,
+    /// Unit axis in the joint frame.
+    pub axis: Coeffs,
+    pub rotational: bool,
 }
 
 /// `(q) => (body_rot, body_pos, axis_world, world_from_tip)`.
@@ -82,17 +181,20 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
     let n = model.dof();
     debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     assert_eq!(q.len(), n, "q: expected {n} entries (the model's dof)");
-    chain_poses(kin, q, n);
+    let (r, p) = chain_poses(kin, q, n);
     let c = &kin.c;
     let (r, p) = match c.tip_body {
-        Some(b) => (kin.body_rot[b], kin.body_pos[b]),
-        None => (Matrix3::identity(), Vector3::zeros()),
+        Some(b) if b + 1 == n => (r, p),
+        Some(b) => (kin.body_rot[b].data.0, kin.body_pos[b].data.0[0]),
+        None => (Matrix3::identity().data.0, [0.0; 3]),
     };
-    let tip_rot = r * c.body_from_tip_rot;
-    kin.tip_pos = p + r * c.body_from_tip_pos;
+    let tip_rot = mul_cols(&r, &c.body_from_tip_rot);
+    kin.tip_pos = Vector3::from(add_mul(&p, &r, &c.body_from_tip_pos));
     kin.world_from_tip = Isometry3::from_parts(
         Translation3::from(kin.tip_pos),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tip_rot)),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_data(ArrayStorage(tip_rot)),
+        )),
     );
 }
 
@@ -116,31 +218,45 @@ pub fn body_poses_upto(
     chain_poses(kin, q, last + 1);
 }
 
-/// The position stage of joints and bodies `0..count` (shapes checked by the callers). The
-/// same operations as nalgebra's products on `Matrix3`/`Vector3`, on plain column arrays.
-#[inline]
-fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
-    let c = &kin.c;
+/// The position stage of joints and bodies `0..count` (shapes checked by the callers), in one
+/// pass that keeps the running rotation and position in locals; returns the last body's
+/// rotation and position (the identity and zero for `count == 0`). The same operations as
+/// nalgebra's products on `Matrix3`/`Vector3`, on plain column arrays, less the terms that only
+/// add exact zeros; the first joint's origin is its own world pose (the root is the identity).
+#[inline(always)]
+fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) -> (Cols, [f64; 3]) {
+    let joints = &kin.c.chain[..count];
+    let q = &q.as_slice()[..count];
+    // the sines and cosines first, so that no call splits the walk (the running pose stays in
+    // registers from joint to joint)
+    let sin_cos = &mut kin.sin_cos[..count];
+    for ((sc, j), &qi) in sin_cos.iter_mut().zip(joints).zip(q) {
+        if j.rotational {
+            *sc = qi.sin_cos();
+        }
+    }
+    let outputs = kin.q.as_mut_slice()[..count]
+        .iter_mut()
+        .zip(&mut kin.body_rot[..count])
+        .zip(&mut kin.body_pos[..count])
+        .zip(&mut kin.axis_world[..count]);
     let mut rot: Cols = Matrix3::identity().data.0;
     let mut pos = [0.0; 3];
-    for i in 0..count {
-        let qi = q[i];
-        kin.q[i] = qi;
-        let rp = mul_vec(&rot, &c.tree_pos[i].data.0[0]);
-        let joint_pos = [pos[0] + rp[0], pos[1] + rp[1], pos[2] + rp[2]];
-        // an identity joint origin leaves the rotation as it is, and a coordinate axis is a
-        // column of it (the products would add only zeros)
-        let joint_rot = if c.tree_rot_identity[i] {
-            rot
+    for (i, (((j, &qi), &sc), (((q_out, rot_out), pos_out), axis_out))) in
+        joints.iter().zip(q).zip(&*sin_cos).zip(outputs).enumerate()
+    {
+        *q_out = qi;
+        let (joint_rot, joint_pos) = if i == 0 {
+            (j.origin_rot.map(|c| c.v), j.origin_pos.v)
         } else {
-            mul_mat(&rot, &c.tree_rot[i].data.0)
+            (
+                mul_cols(&rot, &j.origin_rot),
+                add_mul(&pos, &rot, &j.origin_pos),
+            )
         };
-        let axis = match c.axis_kind[i] {
-            k @ 0..=2 => joint_rot[k as usize],
-            _ => mul_vec(&joint_rot, &c.axis[i].data.0[0]),
-        };
-        if c.rotational[i] {
-            rot = rotate_about(&joint_rot, c.axis_kind[i], &c.axis[i], qi);
+        let axis = mul_coeffs(&joint_rot, &j.axis);
+        if j.rotational {
+            rot = rotate_about(&joint_rot, &j.axis, sc);
             pos = joint_pos;
         } else {
             rot = joint_rot;
@@ -150,10 +266,11 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
                 joint_pos[2] + axis[2] * qi,
             ];
         }
-        kin.body_rot[i] = Matrix3::from_data(ArrayStorage(rot));
-        kin.body_pos[i] = Vector3::from(pos);
-        kin.axis_world[i] = Vector3::from(axis);
+        *rot_out = Matrix3::from_data(ArrayStorage(rot));
+        *pos_out = Vector3::from(pos);
+        *axis_out = Vector3::from(axis);
     }
+    (rot, pos)
 }
 
 /// `(body_rot, body_pos) => world_from_link` for any link on the chain. Prerequisite:
