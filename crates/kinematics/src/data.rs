@@ -27,17 +27,7 @@ impl Compiled {
         let j = model.joints();
         let tip = model.link(model.tip());
         Compiled {
-            chain: j
-                .iter()
-                .map(|j| ChainJoint {
-                    origin_rot: Coeffs::columns(
-                        j.parent_from_joint.rotation.to_rotation_matrix().matrix(),
-                    ),
-                    origin_pos: Coeffs::new(&j.parent_from_joint.translation.vector),
-                    axis: Coeffs::new(&j.axis),
-                    rotational: j.kind.is_rotational(),
-                })
-                .collect(),
+            chain: j.iter().map(ChainJoint::new).collect(),
             rotational: j.iter().map(|j| j.kind.is_rotational()).collect(),
             tip_body: tip.body.map(|b| b.index()),
             body_from_tip_rot: Coeffs::columns(

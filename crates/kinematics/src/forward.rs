@@ -168,6 +168,35 @@ pub(crate) struct ChainJoint {
     /// Unit axis in the joint frame.
     pub axis: Coeffs,
     pub rotational: bool,
+    /// A revolute joint about z on an origin rotated about x (the first column exactly `e_0`,
+    /// the others without an x entry): the shape of a Denavit-Hartenberg link, walked by fixed
+    /// code.
+    pub x_origin_z_axis: bool,
+}
+
+impl ChainJoint {
+    pub(crate) fn new(joint: &singular_model::Joint) -> Self {
+        let origin_rot = Coeffs::columns(
+            joint
+                .parent_from_joint
+                .rotation
+                .to_rotation_matrix()
+                .matrix(),
+        );
+        let axis = Coeffs::new(&joint.axis);
+        let rotational = joint.kind.is_rotational();
+        ChainJoint {
+            origin_rot,
+            origin_pos: Coeffs::new(&joint.parent_from_joint.translation.vector),
+            axis,
+            rotational,
+            x_origin_z_axis: rotational
+                && axis.code == 10
+                && origin_rot[0].code == 8
+                && origin_rot[1].code & 1 == 0
+                && origin_rot[2].code & 1 == 0,
+        }
+    }
 }
 
 /// `(q) => (body_rot, body_pos, axis_world, world_from_tip)`.
@@ -246,6 +275,30 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) -> (Col
         joints.iter().zip(q).zip(&*sin_cos).zip(outputs).enumerate()
     {
         *q_out = qi;
+        if j.x_origin_z_axis {
+            // joint_rot = (r_0, a r_1 + b r_2, c r_1 + d r_2) for the origin's columns
+            // (e_0, (0, a, b), (0, c, d)); the axis is its last column
+            let [r0, r1, r2] = rot;
+            let [_, a, b] = j.origin_rot[1].v;
+            let [_, c, d] = j.origin_rot[2].v;
+            let mut jr1 = [0.0; 3];
+            let mut jr2 = [0.0; 3];
+            for k in 0..3 {
+                jr1[k] = r1[k] * a + r2[k] * b;
+                jr2[k] = r1[k] * c + r2[k] * d;
+            }
+            pos = add_mul(&pos, &rot, &j.origin_pos);
+            let (sin, cos) = sc;
+            for k in 0..3 {
+                rot[0][k] = r0[k] * cos + jr1[k] * sin;
+                rot[1][k] = jr1[k] * cos - r0[k] * sin;
+            }
+            rot[2] = jr2;
+            *rot_out = Matrix3::from_data(ArrayStorage(rot));
+            *pos_out = Vector3::from(pos);
+            *axis_out = Vector3::from(jr2);
+            continue;
+        }
         let (joint_rot, joint_pos) = if i == 0 {
             (j.origin_rot.map(|c| c.v), j.origin_pos.v)
         } else {

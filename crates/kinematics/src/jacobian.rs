@@ -26,13 +26,16 @@ fn fill_point_jacobian(
     debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     // the columns past the body do not move it; the others by joint kind
     let moving = body.map_or(0, |b| b + 1).min(n);
-    let (axes, origins, rotational) = (&kin.axis_world, &kin.body_pos, &kin.c.rotational);
+    let joints = kin
+        .axis_world
+        .iter()
+        .zip(&kin.body_pos)
+        .zip(&kin.c.rotational);
     let jd = kin.jacobian.as_mut_slice();
     let (moved, still) = jd.split_at_mut(6 * moving);
-    for (i, col) in moved.chunks_exact_mut(6).enumerate() {
-        let z = axes[i];
-        if rotational[i] {
-            let lin = z.cross(&(p - origins[i]));
+    for (col, ((z, o), &rotational)) in moved.chunks_exact_mut(6).zip(joints) {
+        if rotational {
+            let lin = z.cross(&(p - o));
             col.copy_from_slice(&[lin.x, lin.y, lin.z, z.x, z.y, z.z]);
         } else {
             col.copy_from_slice(&[z.x, z.y, z.z, 0.0, 0.0, 0.0]);
