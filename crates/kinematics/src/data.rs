@@ -17,6 +17,8 @@ pub(crate) struct Compiled {
     pub tip_body: Option<usize>,
     pub body_from_tip_rot: [Coeffs; 3],
     pub body_from_tip_pos: Coeffs,
+    /// Whether `body_from_tip_rot` is exactly the identity (then FK skips the product).
+    pub body_from_tip_rot_identity: bool,
     pub com: Vec<Vector3<f64>>,
     pub inertia: Vec<Matrix3<f64>>,
     pub mass: Vec<f64>,
@@ -34,6 +36,8 @@ impl Compiled {
                 tip.body_from_link.rotation.to_rotation_matrix().matrix(),
             ),
             body_from_tip_pos: Coeffs::new(&tip.body_from_link.translation.vector),
+            body_from_tip_rot_identity: *tip.body_from_link.rotation.to_rotation_matrix().matrix()
+                == Matrix3::identity(),
             com: model.bodies().iter().map(|b| b.com).collect(),
             inertia: model.bodies().iter().map(|b| b.inertia_about_com).collect(),
             mass: model.bodies().iter().map(|b| b.mass).collect(),

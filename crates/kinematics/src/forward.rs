@@ -217,7 +217,11 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
         Some(b) => (kin.body_rot[b].data.0, kin.body_pos[b].data.0[0]),
         None => (Matrix3::identity().data.0, [0.0; 3]),
     };
-    let tip_rot = mul_cols(&r, &c.body_from_tip_rot);
+    let tip_rot = if c.body_from_tip_rot_identity {
+        r
+    } else {
+        mul_cols(&r, &c.body_from_tip_rot)
+    };
     kin.tip_pos = Vector3::from(add_mul(&p, &r, &c.body_from_tip_pos));
     kin.world_from_tip = Isometry3::from_parts(
         Translation3::from(kin.tip_pos),
