@@ -172,6 +172,9 @@ pub(crate) struct ChainJoint {
     /// the others without an x entry): the shape of a Denavit-Hartenberg link, walked by fixed
     /// code.
     pub x_origin_z_axis: bool,
+    /// That origin's `(a, c, b, d)` for its columns `(e_0, (0, a, b), (0, c, d))`, in the order
+    /// the walk pairs them.
+    pub x_origin: [f64; 4],
 }
 
 impl ChainJoint {
@@ -195,6 +198,12 @@ impl ChainJoint {
                 && origin_rot[0].code == 8
                 && origin_rot[1].code & 1 == 0
                 && origin_rot[2].code & 1 == 0,
+            x_origin: [
+                origin_rot[1].v[1],
+                origin_rot[2].v[1],
+                origin_rot[1].v[2],
+                origin_rot[2].v[2],
+            ],
         }
     }
 }
@@ -210,11 +219,13 @@ pub fn forward_kinematics(model: &RobotModel, kin: &mut KinematicsData, q: &DVec
     let n = model.dof();
     debug_assert_eq!(kin.dof(), n, "kinematics data built for another model");
     assert_eq!(q.len(), n, "q: expected {n} entries (the model's dof)");
-    let (r, p) = chain_poses(kin, q, n);
+    chain_poses(kin, q, n);
     let c = &kin.c;
-    let (r, p) = match c.tip_body {
-        Some(b) if b + 1 == n => (r, p),
-        Some(b) => (kin.body_rot[b].data.0, kin.body_pos[b].data.0[0]),
+    let (r, p) = match c
+        .tip_body
+        .and_then(|b| kin.body_rot.get(b).zip(kin.body_pos.get(b)))
+    {
+        Some((r, p)) => (r.data.0, p.data.0[0]),
         None => (Matrix3::identity().data.0, [0.0; 3]),
     };
     let tip_rot = if c.body_from_tip_rot_identity {
@@ -252,12 +263,11 @@ pub fn body_poses_upto(
 }
 
 /// The position stage of joints and bodies `0..count` (shapes checked by the callers), in one
-/// pass that keeps the running rotation and position in locals; returns the last body's
-/// rotation and position (the identity and zero for `count == 0`). The same operations as
+/// pass that keeps the running rotation and position in locals. The same operations as
 /// nalgebra's products on `Matrix3`/`Vector3`, on plain column arrays, less the terms that only
 /// add exact zeros; the first joint's origin is its own world pose (the root is the identity).
 #[inline(always)]
-fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) -> (Cols, [f64; 3]) {
+fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
     let joints = &kin.c.chain[..count];
     let q = &q.as_slice()[..count];
     // the sines and cosines first, so that no call splits the walk (the running pose stays in
@@ -283,8 +293,7 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) -> (Col
             // joint_rot = (r_0, a r_1 + b r_2, c r_1 + d r_2) for the origin's columns
             // (e_0, (0, a, b), (0, c, d)); the axis is its last column
             let [r0, r1, r2] = rot;
-            let [_, a, b] = j.origin_rot[1].v;
-            let [_, c, d] = j.origin_rot[2].v;
+            let [a, c, b, d] = j.x_origin;
             let mut jr1 = [0.0; 3];
             let mut jr2 = [0.0; 3];
             for k in 0..3 {
@@ -327,7 +336,6 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) -> (Col
         *pos_out = Vector3::from(pos);
         *axis_out = Vector3::from(axis);
     }
-    (rot, pos)
 }
 
 /// `(body_rot, body_pos) => world_from_link` for any link on the chain. Prerequisite:
