@@ -127,10 +127,10 @@ fn mul_mat(a: &Cols, b: &Cols) -> Cols {
     m
 }
 
-/// `r · Rot(axis, angle)` for `(s, c) = angle.sin_cos()`, with the column-mixing shortcut for
-/// the coordinate axes.
+/// `(r · Rot(axis, angle), r · axis)` for `(s, c) = angle.sin_cos()`, with the column-mixing
+/// shortcut for the coordinate axes (whose image is a column of `r`).
 #[inline(always)]
-fn rotate_about(r: &Cols, axis: &Coeffs, (s, c): (f64, f64)) -> Cols {
+fn rotate_about(r: &Cols, axis: &Coeffs, (s, c): (f64, f64)) -> (Cols, [f64; 3]) {
     // rotating about e_k mixes the other two columns: (c_a, c_b) -> (c c_a + s c_b, -s c_a + c c_b)
     let mix = |ca: &[f64; 3], cb: &[f64; 3]| {
         let mut out = [[0.0; 3]; 2];
@@ -144,17 +144,20 @@ fn rotate_about(r: &Cols, axis: &Coeffs, (s, c): (f64, f64)) -> Cols {
     match axis.code {
         8 => {
             let [n1, n2] = mix(c1, c2);
-            [*c0, n1, n2]
+            ([*c0, n1, n2], *c0)
         }
         9 => {
             let [n2, n0] = mix(c2, c0);
-            [n0, *c1, n2]
+            ([n0, *c1, n2], *c1)
         }
         10 => {
             let [n0, n1] = mix(c0, c1);
-            [n0, n1, *c2]
+            ([n0, n1, *c2], *c2)
         }
-        _ => mul_mat(r, &axis_angle(&Vector3::from(axis.v), s, c).data.0),
+        _ => (
+            mul_mat(r, &axis_angle(&Vector3::from(axis.v), s, c).data.0),
+            mul_coeffs(r, axis),
+        ),
     }
 }
 
@@ -320,11 +323,12 @@ fn chain_poses(kin: &mut KinematicsData, q: &DVector<f64>, count: usize) {
                 add_mul(&pos, &rot, &j.origin_pos),
             )
         };
-        let axis = mul_coeffs(&joint_rot, &j.axis);
+        let axis;
         if j.rotational {
-            rot = rotate_about(&joint_rot, &j.axis, sc);
+            (rot, axis) = rotate_about(&joint_rot, &j.axis, sc);
             pos = joint_pos;
         } else {
+            axis = mul_coeffs(&joint_rot, &j.axis);
             rot = joint_rot;
             pos = [
                 joint_pos[0] + axis[0] * qi,
