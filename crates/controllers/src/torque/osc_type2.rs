@@ -232,6 +232,7 @@ impl OscType2 {
             knee: p.reach_knee,
             sigma_floor: p.sigma_floor,
             limit_share: p.limit_share,
+            torque_share: p.torque_share,
             escape: p.escape,
             escape_rate: p.escape_rate,
             escape_step: p.escape_step,

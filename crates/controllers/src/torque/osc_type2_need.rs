@@ -11,7 +11,7 @@
 //! internal:  per singular direction, the smallest h_i that keeps the commanded motion along it
 //!            within the joint limits:
 //!              velocity  |ũ_iᵀ W ẋ_r| / h_i · |ṽ_ij| ≤ s q̇_max,j   (ẋ_r = ẋ_d' + (K_p/K_v) e)
-//!              torque    |ũ_iᵀ W (F* − J̇q̇)| / h_i · |(M ṽ_i)_j| ≤ s (τ_max,j − |b_j + g_j|)
+//!              torque    |ũ_iᵀ W (F* − J̇q̇)| / h_i · |(M ṽ_i)_j| ≤ s_τ (τ_max,j − |b_j + g_j|)
 //!            h_i = (σ̃_i⁴ + need_i⁴ + σ_floor⁴)^¼   (continuous blend: σ̃_i/h_i = 1 full,
 //!                                                   → 0 collapsed)
 //! torque:    J̃_h = Σ h_i ũ_i ṽ_iᵀ,  τ = J̃_hᵀ Λ̃_h W(F*' − J̇q̇) + b + g,  Λ̃_h = (J̃_h M⁻¹ J̃_hᵀ)⁻¹
@@ -145,6 +145,7 @@ pub(crate) struct NeedParams {
     pub knee: f64,
     pub sigma_floor: f64,
     pub limit_share: f64,
+    pub torque_share: f64,
     pub escape: bool,
     pub escape_rate: f64,
     pub escape_step: f64,
@@ -191,7 +192,7 @@ pub(crate) fn need_step(
         }
     }
     let xr = common.scaled_task(&xr, length);
-    joint_allowance(common, st, p.limit_share);
+    joint_allowance(common, st, p.limit_share, p.torque_share);
     let gains = direction_gains(common, st, p, ctx, &xr, &a);
     let mut a = a;
     escape_push(common, st, p, ctx, &gains, &folded.pose_err, length, &mut a);
@@ -263,9 +264,9 @@ fn fold_reference(
     out
 }
 
-/// `(q̇_max, τ_max, b + g, share s) => per joint: s q̇_max,j (0: none) and
-/// max(s (τ_max,j − |b_j + g_j|), 0.05 τ_max,j) (NaN: none)`, once per tick.
-fn joint_allowance(common: &TorqueCommon, st: &mut NeedState, share: f64) {
+/// `(q̇_max, τ_max, b + g, shares s, s_τ) => per joint: s q̇_max,j (0: none) and
+/// max(s_τ (τ_max,j − |b_j + g_j|), 0.05 τ_max,j) (NaN: none)`, once per tick.
+fn joint_allowance(common: &TorqueCommon, st: &mut NeedState, share: f64, torque_share: f64) {
     let n = common.j_scaled.ncols();
     debug_assert!(st.qd_avail.len() == n && st.tau_avail.len() == n);
     for j in 0..n {
@@ -277,7 +278,7 @@ fn joint_allowance(common: &TorqueCommon, st: &mut NeedState, share: f64) {
         };
         let effort = common.limits.effort[j];
         st.tau_avail[j] = if effort.is_finite() {
-            (share * (effort - common.bias[j].abs())).max(0.05 * effort)
+            (torque_share * (effort - common.bias[j].abs())).max(0.05 * effort)
         } else {
             f64::NAN
         };

@@ -493,7 +493,7 @@ fn sweep_reports(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Vec<Sw
                 .chain(std::iter::once("all".to_string()))
                 .collect();
             for g in groups {
-                let vals = points
+                let vals: Vec<f64> = points
                     .iter()
                     .map(|(_, label)| {
                         geomean(
@@ -508,7 +508,11 @@ fn sweep_reports(m: &Manifest, results: &BTreeMap<String, UnitResult>) -> Vec<Sw
                         ) * 1e3
                     })
                     .collect();
-                table.insert(g, vals);
+                // a family that does not run this kind (the velocity-level `through_*`
+                // families under a torque sweep) has no row
+                if vals.iter().any(|v| !v.is_nan()) {
+                    table.insert(g, vals);
+                }
             }
             SweepReport {
                 kind,

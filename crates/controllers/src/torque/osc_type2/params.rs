@@ -47,10 +47,17 @@ pub struct OscType2Params {
     /// *(need)* Absolute floor of the filtered singular values h_i (scaled σ units).
     /// Default 0.005 [tuned; the SVF baseline's σ0].
     pub sigma_floor: f64,
-    /// *(need)* Share s of each joint's velocity and torque limit one singular direction may
-    /// demand before it is collapsed. Default 1.2 [tuned: the velocity barrier and the effort
-    /// clip are soft, a little overdrive pays].
+    /// *(need)* Share s of each joint's velocity limit one singular direction may demand
+    /// before it is collapsed. Default 1.2 [tuned: the velocity barrier is soft, a little
+    /// overdrive pays].
     pub limit_share: f64,
+    /// *(need)* Share s_τ of each joint's available torque `τ_max − |b + g|` one singular
+    /// direction may demand before it is collapsed. Default 10 [tuned on the suite's seeds 11
+    /// and 12: with 1.2 (the velocity share) the xArm 7, whose joints spend much of their effort
+    /// on the URDF damping and gravity, had its directions cut far below what the effort clip
+    /// allows (`xarm7_elbow` 140 and 89 mm); 10 gives 25 and 20 mm and leaves the NTU families
+    /// within 1 %; the effort clip after the law still bounds every torque].
+    pub torque_share: f64,
     /// *(need)* Leave a collapsed Type-2 direction along ±ṽ_s when the demand lies on the side
     /// the fold opens to, and damp the motion along it. Default true.
     pub escape: bool,
@@ -128,6 +135,7 @@ impl Default for OscType2Params {
             reach_indicator: 0.07,
             sigma_floor: 0.005,
             limit_share: 1.2,
+            torque_share: 10.0,
             escape: true,
             escape_rate: 0.1,
             escape_step: 0.3,
@@ -188,6 +196,7 @@ impl OscType2Params {
         unit_interval("reach_indicator", self.reach_indicator)?;
         positive("sigma_floor", self.sigma_floor)?;
         positive("limit_share", self.limit_share)?;
+        positive("torque_share", self.torque_share)?;
         non_negative("escape_rate", self.escape_rate)?;
         positive("escape_step", self.escape_step)?;
         positive("epsilon_boundary", self.epsilon_boundary)?;
