@@ -15,7 +15,7 @@ use crate::singular_lines::{
 };
 
 /// The velocity-level methods the through families run (default parameters).
-pub const THROUGH_KINDS: [&str; 3] = ["sc_adjoint", "dls", "svf"];
+pub const THROUGH_KINDS: [&str; 4] = ["sc_adjoint", "dls", "svf", "virtual_control"];
 
 /// Seconds the run lasts past the goal's end: the time a self-motion may take (a wrist flip of
 /// π at 3 rad/s is about 1 s).

@@ -155,7 +155,7 @@ pub fn controller_set(sweeps: &[Sweep]) -> Result<Vec<ControllerEntry>, RunnerEr
 }
 
 /// The controllers of a suite of `families`: [`controller_set`], then, when a family runs the
-/// velocity-level methods, `sc_adjoint`, `dls` and `svf` with default parameters.
+/// velocity-level methods ([`super::THROUGH_KINDS`]) with default parameters.
 pub fn controller_set_for(
     sweeps: &[Sweep],
     families: &[super::Family],
