@@ -11,6 +11,7 @@ use singular_model::RobotModel;
 
 use crate::controller::{Controller, StepContext};
 use crate::error::ControllerError;
+use crate::goal::Reference;
 use crate::limits::joint_stops::JointStops;
 use crate::limits::{all_finite, scale_to_limits, JointLimitSet};
 use crate::solution::{CommandKind, Solution, Status};
@@ -26,6 +27,8 @@ pub struct VelocityInput<'a> {
     pub xdot_scaled: &'a DVector<f64>,
     /// Raw task reference velocity `ẋ_r = ẋ_d + K e` (m, SI).
     pub xdot_raw: &'a DVector<f64>,
+    /// The goal's reference at this tick (pose, ẋ_d, ẍ_d; world frame).
+    pub reference: &'a Reference,
     /// The analysis of this state (`report.scaled` is the SVD of `J̃`).
     pub report: &'a SingularityReport,
     /// The task rows.
@@ -149,6 +152,7 @@ impl<M: VelocityMethod> Controller for ResolvedRate<M> {
                 j_raw: &self.j_raw,
                 xdot_scaled: &self.xd_scaled,
                 xdot_raw: &self.xd_raw,
+                reference: &r,
                 report: rep,
                 map: &self.map,
                 length,

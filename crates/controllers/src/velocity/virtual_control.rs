@@ -59,10 +59,11 @@ pub struct VirtualControlParams {
     pub hysteresis: f64,
     /// What drives the null components. Default `align`.
     pub null_input: NullInput,
-    /// k_null (rad/s per unit of ∇V). Default 6 [STAND-IN: on five fans of 24 line directions
-    /// from next to the planar 3R's θ2 = π (start 0.03–0.08 rad from it), 2 gave a worst RMS
-    /// error of 19–56 mm and 4 directions worse than DLS, 6 gave 9–25 mm and one within 0.05 mm
-    /// of DLS; 10 and 20 were no better].
+    /// k_null (rad/s per unit of ∇V). Default 6 [STAND-IN: chosen on fans of line directions
+    /// from next to the planar 3R's θ2 = π, where 2 left the self-motion slow enough that some
+    /// directions tracked worse than DLS, and 10 and 20 were no better than 6; the held-out
+    /// fans of `tests/tests/control_virtual_control_fan.rs` print their figures with
+    /// `-- --nocapture`].
     pub null_gain: f64,
     /// κ of the symmetry-breaking term added along the smallest mode's null direction
     /// ([`crate::potential::symmetry_breaking`]); 0 = the pure gradient. Default 1 [STAND-IN].
@@ -267,7 +268,7 @@ impl VelocityMethod for VirtualControl {
         if self.params.null_input == NullInput::Align && any && self.params.null_gain > 0.0 {
             let x = input.xdot_scaled;
             let nx = x.norm();
-            let at_rest = input.ctx.goal.sample(input.ctx.t).twist() == Vector6::zeros();
+            let at_rest = input.reference.twist() == Vector6::zeros();
             let settled =
                 at_rest && nx < self.params.gain * self.params.rest_tolerance / input.length;
             if nx > 0.0 && !settled {

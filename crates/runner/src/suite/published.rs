@@ -47,7 +47,8 @@ pub(super) const UR5: PublishedArm = PublishedArm {
     wrist_either_sign: true,
 };
 
-/// Panda: S at joint 2, W at joint 6, the elbow joint 4 (stretched at its upper limit).
+/// Panda: S at joint 2, W at joint 6, the elbow joint 4 (offset: its fold, the largest ‖W − S‖,
+/// lies near q4 = −0.5 rad, inside the range; the stop at −0.07 rad comes after it).
 pub(super) const PANDA: PublishedArm = PublishedArm {
     ranges: &[
         (-1.2, 1.2),

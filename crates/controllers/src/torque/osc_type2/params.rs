@@ -42,7 +42,7 @@ pub struct OscType2Params {
     /// Panda's wrist overshot its offset elbow's fold onto the branch where joint 4 soon meets
     /// its stop, and stayed there after the goal came back (a 156 mm case where SVF has 7.8);
     /// 0.07 takes the Panda family from 22.7 to 8.9 mm (seed 11) and moves the NTU families by
-    /// under 1 %].
+    /// −6 % to +2.5 %; `bench/RESULTS.md`, "Randomized suite", has the command].
     pub reach_indicator: f64,
     /// *(need)* Absolute floor of the filtered singular values h_i (scaled σ units).
     /// Default 0.005 [tuned; the SVF baseline's σ0].
