@@ -1,9 +1,9 @@
 //! Pins the singularity-consistent adjoint method on a fixed draw of random straight lines
-//! exactly through singular poses (PUMA 560 wrist, NTU shoulder, A-arm wrist; translational and
-//! rotational commands): the pass reported, the path's direction kept, the path completed by
-//! the goal's end plus the self-motion it needed (at most 1.5 s), no self-motion after
-//! completion. The ignored `sweep` measures wider draws (NTU wrist, A-arm shoulder, starts on
-//! the singular pose).
+//! exactly through singular poses (PUMA 560 wrist, NTU shoulder, A-arm wrist and shoulder;
+//! translational and rotational commands): the pass reported, the path's direction kept, the
+//! path completed by the goal's end plus the self-motion it needed (at most 1.5 s), no
+//! self-motion after completion. The ignored `sweep` measures wider draws (the NTU wrist, starts
+//! on the singular pose).
 
 use singular_model::{ModelOptions, RobotModel};
 use singular_runner::singular_lines::{
@@ -19,6 +19,9 @@ struct Arm {
     name: &'static str,
     urdf: &'static str,
     set: SingularSet,
+    /// Half-lengths (m, rad) when the default 5 cm / 0.3 rad starts too close to the singular
+    /// set (σ̃_min below the request's regular 0.04).
+    half: Option<(f64, f64)>,
 }
 
 fn arms() -> Vec<Arm> {
@@ -30,6 +33,7 @@ fn arms() -> Vec<Arm> {
                 index: 4,
                 value: 0.0,
             },
+            half: None,
         },
         Arm {
             name: "ntu_wrist",
@@ -38,6 +42,7 @@ fn arms() -> Vec<Arm> {
                 index: 4,
                 value: std::f64::consts::FRAC_PI_2,
             },
+            half: None,
         },
         Arm {
             name: "ntu_shoulder",
@@ -46,6 +51,7 @@ fn arms() -> Vec<Arm> {
                 index: 1,
                 value: 0.0,
             },
+            half: None,
         },
         Arm {
             name: "a_arm_wrist",
@@ -54,11 +60,15 @@ fn arms() -> Vec<Arm> {
                 index: 4,
                 value: 0.0,
             },
+            half: None,
         },
         Arm {
             name: "a_arm_shoulder",
             urdf: "a_arm/a_arm.urdf",
             set: SingularSet::DetZero { joints: vec![1] },
+            // φ grows slowly away from the set: at 5 cm σ̃_min is 0.02-0.03 (the generator finds
+            // no rotational line through it, at 0.3-0.7 rad)
+            half: Some((0.08, 0.4)),
         },
     ]
 }
@@ -89,8 +99,7 @@ fn line_scenario(
 ) -> Option<(SingularLine, Scenario)> {
     let urdf = robots().join(arm.urdf);
     let model = RobotModel::from_file(&urdf, &ModelOptions::default()).expect("robot");
-    let req = SingularLineRequest::new(arm.set.clone(), motion, start);
-    let line = singular_line(&model, &req, seed)?;
+    let line = singular_line(&model, &request(arm, motion, start), seed)?;
     let toml = line.scenario_toml(
         &urdf.display().to_string(),
         START,
@@ -100,6 +109,17 @@ fn line_scenario(
     );
     let s = Scenario::from_str(&toml, std::path::Path::new("singular_line.toml")).expect("toml");
     Some((line, s))
+}
+
+fn request(arm: &Arm, motion: LineMotion, start: LineStart) -> SingularLineRequest {
+    let mut req = SingularLineRequest::new(arm.set.clone(), motion, start);
+    if let Some((t, r)) = arm.half {
+        req.half_length = match motion {
+            LineMotion::Translation => t,
+            LineMotion::Rotation => r,
+        };
+    }
+    req
 }
 
 fn run_line(arm: &Arm, motion: LineMotion, start: LineStart, seed: u64) -> Option<Outcome> {
@@ -123,19 +143,21 @@ fn run_line(arm: &Arm, motion: LineMotion, start: LineStart, seed: u64) -> Optio
 }
 
 /// A fixed draw of lines exactly through singular poses (seeds 1-3 of the PUMA wrist and the
-/// A-arm wrist, both motions, and the NTU shoulder's translational seeds 1 and 3; its seed 2,
-/// measured at 0.99 mm, and its rotational lines, one of which measured 2.97 mm, are left out;
-/// the generator finds no start through the NTU wrist or the A-arm shoulder): the pass is
+/// A-arm wrist, both motions, the A-arm shoulder's translational seeds 1-3 (8 cm either side),
+/// and the NTU shoulder's translational seeds 1 and 3; its seed 2, measured at 0.99 mm, and its
+/// rotational lines, one of which measured 2.97 mm, are left out; the generator finds no start
+/// through the NTU wrist, nor a rotational one through the A-arm shoulder): the pass is
 /// reported, the direction kept (≤ 1 mm, ≤ 1 mrad), the path completed by the goal's end plus
 /// the self-motion time (+0.05 s), at most 1.5 s after it, and no self-motion after completion.
 #[test]
 fn lines_through_singular_poses_keep_direction_and_complete() {
-    let cases: [(&str, LineMotion, &[u64]); 5] = [
+    let cases: [(&str, LineMotion, &[u64]); 6] = [
         ("puma_wrist", LineMotion::Translation, &[1, 2, 3]),
         ("puma_wrist", LineMotion::Rotation, &[1, 2, 3]),
         ("ntu_shoulder", LineMotion::Translation, &[1, 3]),
         ("a_arm_wrist", LineMotion::Translation, &[1, 2, 3]),
         ("a_arm_wrist", LineMotion::Rotation, &[1, 2, 3]),
+        ("a_arm_shoulder", LineMotion::Translation, &[1, 2, 3]),
     ];
     let mut fails = vec![];
     let mut ran = 0;
@@ -176,7 +198,7 @@ fn lines_through_singular_poses_keep_direction_and_complete() {
             }
         }
     }
-    assert_eq!(ran, 14, "{fails:#?}");
+    assert_eq!(ran, 17, "{fails:#?}");
     assert!(fails.is_empty(), "{fails:#?}");
 }
 
@@ -195,7 +217,8 @@ fn seeds_from_env(default: &str) -> Vec<u64> {
 }
 
 /// The wide measurement (not part of the default run): `SC_LINE_SEEDS=1-20 cargo test -p
-/// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture`.
+/// singular-tests --test control_sc_adjoint_lines -- --ignored --nocapture sweep`
+/// (`SC_ARM=a_arm_shoulder` for one arm, `SC_LINE_START=at|through` for one start).
 #[test]
 #[ignore = "a measurement over many lines: SC_LINE_SEEDS=1-20 ... -- --ignored --nocapture sweep"]
 fn sweep() {
@@ -205,7 +228,11 @@ fn sweep() {
         Ok("through") => vec![LineStart::Through],
         _ => vec![LineStart::Through, LineStart::AtSingular],
     };
+    let only = std::env::var("SC_ARM").ok();
     for arm in arms() {
+        if only.as_deref().is_some_and(|o| o != arm.name) {
+            continue;
+        }
         for motion in [LineMotion::Translation, LineMotion::Rotation] {
             for &start in &starts {
                 let (mut drawn, mut ok_done, mut ok_dir) = (0, 0, 0);
@@ -267,8 +294,7 @@ fn print_scenario() {
     let seed = std::env::var("SC_SEED").map_or(1, |s| s.parse().expect("SC_SEED"));
     let model =
         RobotModel::from_file(robots().join(arm.urdf), &ModelOptions::default()).expect("robot");
-    let req = SingularLineRequest::new(arm.set.clone(), motion, start);
-    let line = singular_line(&model, &req, seed).expect("a line");
+    let line = singular_line(&model, &request(&arm, motion, start), seed).expect("a line");
     println!(
         "# q* = {:?}, blocked fraction {:.3}",
         line.q_singular, line.blocked_fraction

@@ -72,6 +72,9 @@ scenario_tests! {
     sc_adjoint_shoulder_pass => "sc_adjoint_shoulder_pass.toml",
     sc_adjoint_shoulder_rotation_pass => "sc_adjoint_shoulder_rotation_pass.toml",
     sc_adjoint_wrist_self_motion => "sc_adjoint_wrist_self_motion.toml",
+    sc_adjoint_wrist_boundary => "sc_adjoint_wrist_boundary.toml",
+    sc_adjoint_shoulder_boundary => "sc_adjoint_shoulder_boundary.toml",
+    sc_adjoint_elbow_reflect => "sc_adjoint_elbow_reflect.toml",
     contact_wipe_table => "contact_wipe_table.toml",
     contact_press_wall => "contact_press_wall.toml",
 }

@@ -177,6 +177,9 @@ pub fn solve(
     // a·sign(det)·J̃⁻¹ẋ̃, the cancelled one along a_cancel·J̃⁻¹ẋ̃
     match (state.branch, branch) {
         (ScBranch::Cancelled, ScBranch::Cancelled) => {}
+        // exactly on the singular set det J̃ is round-off and its sign says nothing: the natural
+        // form was a self-motion (the tip at rest), so the cancelled form starts forward
+        (_, ScBranch::Cancelled) if smin <= params.singular_floor => state.a_cancel = 1.0,
         (_, ScBranch::Cancelled) => {
             state.a_cancel = state.a * sign_or(det, sign_or(state.a_cancel, 1.0))
         }
