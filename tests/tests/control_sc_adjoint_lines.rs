@@ -1,9 +1,9 @@
 //! Pins the singularity-consistent adjoint method on a fixed draw of random straight lines
-//! exactly through singular poses (PUMA 560 wrist, NTU shoulder, A-arm wrist and shoulder;
-//! translational and rotational commands): the pass reported, the path's direction kept, the
-//! path completed by the goal's end plus the self-motion it needed (at most 1.5 s), no
-//! self-motion after completion. The ignored `sweep` measures wider draws (the NTU wrist, starts
-//! on the singular pose).
+//! exactly through singular poses (PUMA 560 wrist, NTU wrist and shoulder, A-arm wrist and
+//! shoulder; translational and rotational commands): the pass reported, the path's direction
+//! kept, the path completed by the goal's end plus the self-motion it needed (at most 1.5 s), no
+//! self-motion after completion. The ignored `sweep` measures wider draws (starts on the
+//! singular pose among them).
 
 use singular_model::{ModelOptions, RobotModel};
 use singular_runner::singular_lines::{
@@ -22,6 +22,9 @@ struct Arm {
     /// Half-lengths (m, rad) when the default 5 cm / 0.3 rad starts too close to the singular
     /// set (σ̃_min below the request's regular 0.04).
     half: Option<(f64, f64)>,
+    /// Directions drawn in range J at the singular pose (the generator's continuation does
+    /// not converge from this arm's singular poses along a blocked direction).
+    in_range: bool,
 }
 
 fn arms() -> Vec<Arm> {
@@ -34,6 +37,7 @@ fn arms() -> Vec<Arm> {
                 value: 0.0,
             },
             half: None,
+            in_range: false,
         },
         Arm {
             name: "ntu_wrist",
@@ -43,6 +47,7 @@ fn arms() -> Vec<Arm> {
                 value: std::f64::consts::FRAC_PI_2,
             },
             half: None,
+            in_range: true,
         },
         Arm {
             name: "ntu_shoulder",
@@ -52,6 +57,7 @@ fn arms() -> Vec<Arm> {
                 value: 0.0,
             },
             half: None,
+            in_range: false,
         },
         Arm {
             name: "a_arm_wrist",
@@ -61,6 +67,7 @@ fn arms() -> Vec<Arm> {
                 value: 0.0,
             },
             half: None,
+            in_range: false,
         },
         Arm {
             name: "a_arm_shoulder",
@@ -69,6 +76,7 @@ fn arms() -> Vec<Arm> {
             // φ grows slowly away from the set: at 5 cm σ̃_min is 0.02-0.03 (the generator finds
             // no rotational line through it, at 0.3-0.7 rad)
             half: Some((0.08, 0.4)),
+            in_range: false,
         },
     ]
 }
@@ -113,6 +121,7 @@ fn line_scenario(
 
 fn request(arm: &Arm, motion: LineMotion, start: LineStart) -> SingularLineRequest {
     let mut req = SingularLineRequest::new(arm.set.clone(), motion, start);
+    req.in_range = arm.in_range;
     if let Some((t, r)) = arm.half {
         req.half_length = match motion {
             LineMotion::Translation => t,
@@ -144,20 +153,23 @@ fn run_line(arm: &Arm, motion: LineMotion, start: LineStart, seed: u64) -> Optio
 
 /// A fixed draw of lines exactly through singular poses (seeds 1-3 of the PUMA wrist and the
 /// A-arm wrist, both motions, the A-arm shoulder's translational seeds 1-3 (8 cm either side),
-/// and the NTU shoulder's translational seeds 1 and 3; its seed 2, measured at 0.99 mm, and its
-/// rotational lines, one of which measured 2.97 mm, are left out; the generator finds no start
-/// through the NTU wrist, nor a rotational one through the A-arm shoulder): the pass is
+/// the NTU wrist's first three lines of each motion (directions in range J; its translational
+/// seed 1 draws none), and the NTU shoulder's translational seeds 1 and 3; its seed 2, measured
+/// at 0.99 mm, and its rotational lines, one of which measured 2.97 mm, are left out; the
+/// generator finds no rotational line through the A-arm shoulder): the pass is
 /// reported, the direction kept (≤ 1 mm, ≤ 1 mrad), the path completed by the goal's end plus
 /// the self-motion time (+0.05 s), at most 1.5 s after it, and no self-motion after completion.
 #[test]
 fn lines_through_singular_poses_keep_direction_and_complete() {
-    let cases: [(&str, LineMotion, &[u64]); 6] = [
+    let cases: [(&str, LineMotion, &[u64]); 8] = [
         ("puma_wrist", LineMotion::Translation, &[1, 2, 3]),
         ("puma_wrist", LineMotion::Rotation, &[1, 2, 3]),
         ("ntu_shoulder", LineMotion::Translation, &[1, 3]),
         ("a_arm_wrist", LineMotion::Translation, &[1, 2, 3]),
         ("a_arm_wrist", LineMotion::Rotation, &[1, 2, 3]),
         ("a_arm_shoulder", LineMotion::Translation, &[1, 2, 3]),
+        ("ntu_wrist", LineMotion::Translation, &[2, 3, 4]),
+        ("ntu_wrist", LineMotion::Rotation, &[1, 2, 3]),
     ];
     let mut fails = vec![];
     let mut ran = 0;
@@ -198,7 +210,7 @@ fn lines_through_singular_poses_keep_direction_and_complete() {
             }
         }
     }
-    assert_eq!(ran, 17, "{fails:#?}");
+    assert_eq!(ran, 23, "{fails:#?}");
     assert!(fails.is_empty(), "{fails:#?}");
 }
 

@@ -73,6 +73,11 @@ pub struct SingularLineRequest {
     /// σ̃_min the start must keep (`Through`), and the second-smallest σ̃ at q* must exceed (a
     /// single singularity, not a double one).
     pub regular_sigma: f64,
+    /// Draw d in range J at q*: the random direction loses its part along the vanishing left
+    /// singular vector (its linear rows for a translation, its angular rows for a rotation),
+    /// so the command is feasible at the singular pose (the pass pattern). Off: d uniform on
+    /// the sphere.
+    pub in_range: bool,
 }
 
 impl SingularLineRequest {
@@ -91,6 +96,7 @@ impl SingularLineRequest {
             attempts: 200,
             through_tolerance: 0.02,
             regular_sigma: 0.04,
+            in_range: false,
         }
     }
 }
@@ -299,7 +305,7 @@ pub fn singular_line(
                 lo + (hi - lo) * rng.uniform()
             })
             .collect();
-        let d = rng.unit_vector();
+        let mut d = rng.unit_vector();
         if project(model, &mut kin, &request.set, &mut q).is_none() || !within_limits(model, &q) {
             continue;
         }
@@ -321,6 +327,26 @@ pub fn singular_line(
             .min_by(|a, b| a.1.total_cmp(b.1))
             .map_or(0, |(i, _)| i);
         let l = model.reach().max(1e-3);
+        if request.in_range {
+            let rows = match request.motion {
+                LineMotion::Translation => 0..3,
+                LineMotion::Rotation => 3..6,
+            };
+            let mut w = Vector3::zeros();
+            for (k, r) in rows.enumerate() {
+                w[k] = u[(r, imin)];
+            }
+            let wn = w.norm();
+            if wn > 1e-9 {
+                let w = w / wn;
+                d -= w * d.dot(&w);
+            }
+            let dn = d.norm();
+            if !(dn > 1e-6) {
+                continue;
+            }
+            d /= dn;
+        }
         let cmd = match request.motion {
             LineMotion::Translation => [d.x / l, d.y / l, d.z / l, 0.0, 0.0, 0.0],
             LineMotion::Rotation => [0.0, 0.0, 0.0, d.x, d.y, d.z],

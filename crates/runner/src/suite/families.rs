@@ -146,11 +146,14 @@ pub enum Family {
     ThroughAArmWrist,
     /// The same through an A-arm shoulder-singular pose (φ = 0, by Newton on det J over joint 2).
     ThroughAArmShoulder,
+    /// The same through an NTU-arm wrist-singular pose (c5 = 0), the line's direction drawn in
+    /// range J there (from these poses the generator finds no line along a blocked direction).
+    ThroughNtuWrist,
 }
 
 impl Family {
     /// Every family, in report order.
-    pub const ALL: [Family; 27] = [
+    pub const ALL: [Family; 28] = [
         Family::BoundaryRadial,
         Family::BoundaryGraze,
         Family::ShoulderRest,
@@ -178,6 +181,7 @@ impl Family {
         Family::ThroughNtuShoulder,
         Family::ThroughAArmWrist,
         Family::ThroughAArmShoulder,
+        Family::ThroughNtuWrist,
     ];
 
     /// Its name in files and tables.
@@ -210,6 +214,7 @@ impl Family {
             Family::ThroughNtuShoulder => "through_ntu_shoulder",
             Family::ThroughAArmWrist => "through_a_arm_wrist",
             Family::ThroughAArmShoulder => "through_a_arm_shoulder",
+            Family::ThroughNtuWrist => "through_ntu_wrist",
         }
     }
 
@@ -273,6 +278,7 @@ impl Family {
                 | Family::ThroughNtuShoulder
                 | Family::ThroughAArmWrist
                 | Family::ThroughAArmShoulder
+                | Family::ThroughNtuWrist
         )
     }
 
@@ -507,19 +513,37 @@ impl<'a> Draw<'a> {
             Family::Ur5Elbow => self.published_stretch(&super::published::UR5),
             Family::PandaElbow => self.published_stretch(&super::published::PANDA),
             Family::Xarm7Elbow => self.published_stretch(&super::published::XARM7),
-            Family::ThroughPumaWrist => self.through(SingularSet::Joint {
-                index: 4,
-                value: 0.0,
-            }),
-            Family::ThroughNtuShoulder => self.through(SingularSet::Joint {
-                index: 1,
-                value: 0.0,
-            }),
-            Family::ThroughAArmWrist => self.through(SingularSet::Joint {
-                index: 4,
-                value: 0.0,
-            }),
-            Family::ThroughAArmShoulder => self.through(SingularSet::DetZero { joints: vec![1] }),
+            Family::ThroughPumaWrist => self.through(
+                SingularSet::Joint {
+                    index: 4,
+                    value: 0.0,
+                },
+                false,
+            ),
+            Family::ThroughNtuShoulder => self.through(
+                SingularSet::Joint {
+                    index: 1,
+                    value: 0.0,
+                },
+                false,
+            ),
+            Family::ThroughAArmWrist => self.through(
+                SingularSet::Joint {
+                    index: 4,
+                    value: 0.0,
+                },
+                false,
+            ),
+            Family::ThroughAArmShoulder => {
+                self.through(SingularSet::DetZero { joints: vec![1] }, false)
+            }
+            Family::ThroughNtuWrist => self.through(
+                SingularSet::Joint {
+                    index: 4,
+                    value: std::f64::consts::FRAC_PI_2,
+                },
+                true,
+            ),
             f => {
                 let geo = geo?;
                 match f {

@@ -26,8 +26,9 @@ pub const ON_PATH: f64 = 1e-3;
 
 impl Draw<'_> {
     /// A line through a random pose of `set`: half the draws translate 4–8 cm either side, half
-    /// rotate 0.2–0.4 rad either side, over 1.0–1.6 s after a 0.2 s hold.
-    pub(super) fn through(&mut self, set: SingularSet) -> Option<CaseDraft> {
+    /// rotate 0.2–0.4 rad either side, over 1.0–1.6 s after a 0.2 s hold; with `in_range` the
+    /// direction lies in range J at the singular pose.
+    pub(super) fn through(&mut self, set: SingularSet, in_range: bool) -> Option<CaseDraft> {
         let motion = if self.rng.uniform() < 0.5 {
             LineMotion::Translation
         } else {
@@ -39,6 +40,7 @@ impl Draw<'_> {
             LineMotion::Rotation => self.rng.range(0.2, 0.4),
         };
         req.attempts = 20;
+        req.in_range = in_range;
         let seed = self.rng.next_u64();
         let line = singular_line(self.model, &req, seed)?;
         let duration = (self.rng.range(1.0, 1.6) * 1000.0).round() / 1000.0;
