@@ -118,9 +118,11 @@ impl JointStops {
         self.repair(qd_cmd, j)
     }
 
-    /// `(q, q̇, τ, b + g + D q̇, M, chol M, J̃) => τ` whose joint accelerations on the model are
-    /// within the acceleration bounds, the task acceleration of the held joints re-solved in the
-    /// others (`τ += M Δq̈`). Returns the number of joints held.
+    /// `(q, q̇, τ, b + g + D q̇, M, chol M, J̃, q̇_max) => τ` whose joint accelerations on the
+    /// model are within the acceleration bounds, the task acceleration of the held joints
+    /// re-solved in the others (`τ += M Δq̈`). `q̇_max` bounds the velocity a joint is driven to
+    /// (`inf` for none; the tight velocity limits of `JointLimitSet`), so a slow joint is
+    /// saturated on its own as in the velocity laws. Returns the number of joints held.
     #[allow(clippy::too_many_arguments)]
     pub fn hold_torque(
         &mut self,
@@ -131,13 +133,21 @@ impl JointStops {
         mass: &DMatrix<f64>,
         chol: &DMatrix<f64>,
         j: &DMatrix<f64>,
+        qd_max: &[f64],
     ) -> usize {
         let n = self.lower.len();
-        if !self.any || q.len() != n || qd.len() != n || tau.len() != n || bias.len() != n {
+        let capped = qd_max.iter().any(|v| v.is_finite());
+        if !(self.any || capped)
+            || q.len() != n
+            || qd.len() != n
+            || tau.len() != n
+            || bias.len() != n
+            || qd_max.len() != n
+        {
             return 0;
         }
         for i in 0..n {
-            let (lo, hi) = self.velocity_bounds(i, q[i], f64::INFINITY);
+            let (lo, hi) = self.velocity_bounds(i, q[i], qd_max[i]);
             self.lo[i] = STOP_ACCEL_RATE * (lo - qd[i]);
             self.hi[i] = STOP_ACCEL_RATE * (hi - qd[i]);
         }

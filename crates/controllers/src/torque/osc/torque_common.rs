@@ -164,6 +164,7 @@ impl TorqueCommon {
             &self.dynamics.mass_matrix,
             &self.dynamics.chol,
             &self.j_scaled,
+            &self.limits.tight_velocity,
         );
         let mut guarded = held > 0;
         for ((t, v), lim) in self
