@@ -7,38 +7,20 @@
 
 use singular_control::solution::Status;
 use singular_runner::{run_one, RunOptions, Scenario};
-use singular_tests::{target_dir, workspace_root};
-
-/// splitmix64: a fixed stream of draws in [0, 1), so the cases are the same on every machine.
-struct Draws(u64);
-
-impl Draws {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use singular_tests::{target_dir, workspace_root, SplitMix as Draws};
 
 /// Case `k`: the wrist (end of link 2, unit links) runs along a circle of radius ρ inside the
 /// disk of radius 2, touching its edge at angle α, from −β to +β about the touch point, with
 /// the tip's yaw fixed; the arm starts on the elbow branch `elbow` at the circle's start.
 fn scenario(k: usize, draws: &mut Draws) -> Scenario {
     use std::f64::consts::PI;
-    let alpha = draws.uniform(-PI, PI);
-    let rho = draws.uniform(0.3, 1.2);
-    let beta = draws.uniform(0.5, 1.0);
-    let yaw = alpha + draws.uniform(-1.5, 1.5);
-    let duration = draws.uniform(1.2, 2.5);
-    let elbow = if draws.next() < 0.5 { 1.0 } else { -1.0 };
-    let turn = if draws.next() < 0.5 { 1.0 } else { -1.0 };
+    let alpha = draws.range(-PI, PI);
+    let rho = draws.range(0.3, 1.2);
+    let beta = draws.range(0.5, 1.0);
+    let yaw = alpha + draws.range(-1.5, 1.5);
+    let duration = draws.range(1.2, 2.5);
+    let elbow = if draws.unit() < 0.5 { 1.0 } else { -1.0 };
+    let turn = if draws.unit() < 0.5 { 1.0 } else { -1.0 };
     let (e1, e2) = ([alpha.cos(), alpha.sin()], [-alpha.sin(), alpha.cos()]);
     let centre = [(2.0 - rho) * e1[0], (2.0 - rho) * e1[1]];
     // the circle's start (angle −β, its sense given by the normal ±z)

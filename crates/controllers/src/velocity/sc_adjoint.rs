@@ -96,6 +96,11 @@ pub struct ScAdjointParams {
     /// (the feasible part of the command followed, the blocked part faded) until the vicinity
     /// is left. A wrist flip needs at most π. `inf` = never. Default 3.6 [STAND-IN].
     pub self_motion_budget: f64,
+    /// Commands whose size in the metric T_u, `‖T_u ẋ_r‖`, is below this are no command: the
+    /// joints stay still. At a singular pose the b rule drives any nonzero command at the
+    /// joint-speed bound, so without a floor the round-off of the error feedback on a goal at
+    /// rest would self-move the arm. Default 1e-9 (0.5 nm/s at `v_max` 0.5 m/s) [STAND-IN].
+    pub command_floor: f64,
     /// Task rows (the task Jacobian must be square). Default `full`.
     pub task: TaskSelection,
 }
@@ -118,6 +123,7 @@ impl Default for ScAdjointParams {
             fade_residue: true,
             null_self_motion: false,
             self_motion_budget: 3.6,
+            command_floor: 1e-9,
             task: TaskSelection::Full,
         }
     }
@@ -149,6 +155,7 @@ impl ScAdjointParams {
         non_negative("singular_floor", self.singular_floor)?;
         non_negative("gain", self.gain)?;
         non_negative("self_motion_budget", self.self_motion_budget)?;
+        non_negative("command_floor", self.command_floor)?;
         Ok(())
     }
 }

@@ -121,7 +121,9 @@ pub fn solve(
         state.a = sign_or(det, sign_or(state.a, 1.0));
         state.resumed = false;
     }
-    if !(vr > 1e-300) || !(xnorm > 1e-300) || n == 0 {
+    // a command at round-off level (the arm on a goal at rest) has no direction: on the
+    // singular set the b rule would turn it into self-motion at the joint-speed bound
+    if !(vr > params.command_floor.max(1e-300)) || !(xnorm > 1e-300) || n == 0 {
         out.branch = if state.in_vicinity {
             ScBranch::Natural
         } else {
