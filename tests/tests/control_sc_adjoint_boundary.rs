@@ -1,8 +1,9 @@
-//! Pins the adjoint method's boundary motion on random singular poses: started on a gimbal-lock
-//! pose (the PUMA 560's wrist, q5 = 0; the NTU arm's shoulder, s2 = 0) and commanded to turn
-//! its tool, position held, about the one axis the arm can turn it about with the locking joint
-//! held, it reports `boundary_motion`, never `self_motion`, keeps the path's direction and
-//! completes it.
+//! Pins the adjoint method's boundary motion and reflection on random poses. Started on a
+//! gimbal-lock pose (the PUMA 560's wrist, q5 = 0; the NTU arm's shoulder, s2 = 0) and commanded
+//! to turn its tool, position held, about the one axis the arm can turn it about with the
+//! locking joint held, it reports `boundary_motion`, never `self_motion`, keeps the path's
+//! direction and completes it. Commanded along a line out of the PUMA's reach, its elbow crosses
+//! the stretched pose and it reports `reflect` with the tip kept on its line.
 
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3};
 use singular_kinematics::{forward_kinematics, tip_jacobian, KinematicsData};
@@ -169,6 +170,93 @@ fn boundary_rotations_on_random_singular_poses_keep_to_the_set_and_complete() {
             }
         }
         assert_eq!(ran, 6, "{}: six usable draws", arm.name);
+    }
+    assert!(fails.is_empty(), "{fails:#?}");
+}
+
+#[test]
+fn lines_out_of_reach_reflect_at_the_stretched_elbow_on_random_poses() {
+    let urdf = workspace_root().join("robots/puma560/puma560.urdf");
+    let model = RobotModel::from_file(&urdf, &ModelOptions::default()).expect("robot");
+    let mut kin = KinematicsData::new(&model);
+    let mut rng = SplitMix(0x0ef1_ec75);
+    let mut fails = vec![];
+    for k in 0..6 {
+        // joint 3 at -1.2 rad, 0.3 rad inside the stretched elbow; the others at random
+        let q = vec![
+            rng.range(-1.0, 1.0),
+            rng.range(-0.8, -0.2),
+            -1.2,
+            rng.range(-1.0, 1.0),
+            rng.range(0.5, 1.2),
+            rng.range(-1.0, 1.0),
+        ];
+        // the stretched elbow: the smallest σ̃ over joint 3 in [-2, -1.2]
+        let (stretch, _) = (0..=800)
+            .map(|i| {
+                let mut qs = q.clone();
+                qs[2] = -2.0 + 0.8 * i as f64 / 800.0;
+                let s = *scaled_sigma(&model, &mut kin, &qs).last().expect("σ");
+                (qs[2], s)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("scan");
+        let pose = |kin: &mut KinematicsData, q: &[f64]| {
+            forward_kinematics(&model, kin, &DVector::from_column_slice(q));
+            kin.world_from_tip
+        };
+        let from = pose(&mut kin, &q);
+        let mut qs = q.clone();
+        qs[2] = stretch;
+        let out = pose(&mut kin, &qs).translation.vector - from.translation.vector;
+        let d = out.normalize();
+        let line = SingularLine {
+            q_singular: qs,
+            q_start: q,
+            from,
+            to: Isometry3::from_parts((from.translation.vector + d * 0.2).into(), from.rotation),
+            direction: d,
+            blocked_fraction: 1.0,
+            min_sigma_on_line: 0.0,
+        };
+        let toml = line.scenario_toml(
+            &urdf.display().to_string(),
+            START,
+            1.0,
+            2.5,
+            &[("sc_adjoint", "kind = \"sc_adjoint\"")],
+        );
+        let s = Scenario::from_str(&toml, std::path::Path::new("reflect_line.toml")).expect("toml");
+        let opts = RunOptions {
+            keep_trace: true,
+            ..RunOptions::default()
+        };
+        let run = run_one(&s, "sc_adjoint", &opts).expect("run");
+        let sm = &run.summary;
+        let dur = START + 1.0 + 2.5;
+        let reflect = status_time(sm, dur, "reflect");
+        let self_motion = status_time(sm, dur, "self_motion");
+        let q3 = &run.trace.q[2];
+        let crossings = q3
+            .windows(2)
+            .filter(|w| (w[0] - stretch).signum() != (w[1] - stretch).signum())
+            .count();
+        println!(
+            "draw {k}: stretch {stretch:.3}, reflect {reflect:.3} s, self-motion {self_motion:.3} s, \
+             {crossings} crossings, off the line {:.2} mm",
+            sm.max_path_deviation * 1e3
+        );
+        if !(reflect > 0.5 && self_motion > 0.0 && crossings >= 2) {
+            fails.push(format!(
+                "draw {k}: reflect {reflect:.3} s, self-motion {self_motion:.3} s, {crossings} crossings"
+            ));
+        }
+        if !(sm.max_path_deviation <= 2e-3) || sm.nan_count > 0 {
+            fails.push(format!(
+                "draw {k}: off the line by {:.2} mm",
+                sm.max_path_deviation * 1e3
+            ));
+        }
     }
     assert!(fails.is_empty(), "{fails:#?}");
 }
