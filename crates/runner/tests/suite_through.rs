@@ -2,12 +2,13 @@
 //! singular pose, run under the velocity-level methods only (and the torque laws never), and the
 //! report judges them by the path: completion and path deviation per method, no NaN.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use singular_runner::suite::{
-    controller_set_for, generate, read_results, run_units, suite_report, Family, Manifest, Shard,
-    SuiteConfig, THROUGH_KINDS,
+    controller_set_for, generate, Family, Manifest, SuiteConfig, THROUGH_KINDS,
 };
+
+mod common;
 
 fn through() -> Vec<Family> {
     Family::ALL
@@ -44,22 +45,7 @@ fn through_families_run_the_velocity_methods_and_report_the_path() {
             c.name
         );
     }
-    let out: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("suite_through");
-    let _ = std::fs::remove_dir_all(&out);
-    run_units(
-        &cases,
-        &set,
-        &m.units,
-        &cfg,
-        &out,
-        Shard::ALL,
-        None,
-        None,
-        None,
-    )
-    .expect("run");
-    let results = read_results(std::slice::from_ref(&out)).expect("read");
-    let report = suite_report(&m, &results);
+    let report = common::run_local(&cases, &set, &m, &cfg, "suite_through");
     assert_eq!(report.through.len(), families.len());
     assert!(
         report.families.iter().all(|f| f.cases == 0),

@@ -347,7 +347,8 @@ fn direction_gains(
 }
 
 /// Escape from a collapsed Type-2 direction, and damping of it: `(fold rate c of the last
-/// direction, e along ũ_s, ṽ_sᵀ q̇, 1 − σ̃_s/h_s) => a += ũ_s h_s w (K_p s* − K_v ṡ)`.
+/// direction, e along ũ_s, ṽ_sᵀ q̇, 1 − σ̃_s/h_s) => a += ũ_s h_s w (K_p s* − K_v ṡ)`; nothing
+/// for a direction without a fold (|c| ≤ `escape_rate`).
 #[allow(clippy::too_many_arguments)]
 fn escape_push(
     common: &TorqueCommon,
@@ -396,6 +397,12 @@ fn escape_push(
         .sum();
     // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
     // on the side the fold opens to
+    if c.abs() <= p.escape_rate {
+        // no fold: a self-motion direction (collinear joint axes). It is neither pushed nor
+        // damped: damping it held back the very joints that must turn to bring the lost
+        // direction back into range when the goal leaves the singular pose
+        return;
+    }
     let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {
         e_s.signum() * (2.0 * e_s.abs() / c.abs()).sqrt().min(p.escape_step)
     } else {
