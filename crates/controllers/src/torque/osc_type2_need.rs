@@ -398,9 +398,10 @@ fn escape_push(
     // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
     // on the side the fold opens to
     if c.abs() <= p.escape_rate {
-        // no fold: a self-motion direction (collinear joint axes). It is neither pushed nor
-        // damped: damping it held back the very joints that must turn to bring the lost
-        // direction back into range when the goal leaves the singular pose
+        // no fold: a self-motion direction (collinear joint axes), or one cut by the limits
+        // alone. It is neither pushed nor damped: damping it held back the very joints that
+        // must turn to bring the lost direction back into range when the goal leaves a
+        // shoulder-singular pose
         return;
     }
     let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {

@@ -62,8 +62,8 @@ pub struct OscType2Params {
     /// the fold opens to, and damp the motion along it. Default true.
     pub escape: bool,
     /// *(need)* |∂σ̃_s/∂s| above which the smallest direction counts as Type-2 (scaled σ per
-    /// rad) and is escaped and damped; at or below it the direction is a self-motion and is
-    /// left alone. Default 0.1 [STAND-IN].
+    /// rad) and is escaped and damped; at or below it the direction has no fold (a
+    /// self-motion, or a cut by the limits alone) and is left alone. Default 0.1 [STAND-IN].
     pub escape_rate: f64,
     /// *(need)* Largest joint step of the escape target (rad). Default 0.3 [STAND-IN].
     pub escape_step: f64,
