@@ -384,6 +384,13 @@ fn escape_push(
         |i| map.weight(i, length),
         &mut st.fold,
     );
+    if c.abs() <= p.escape_rate {
+        // no fold: a self-motion direction (collinear joint axes), or one cut by the limits
+        // alone. It is neither pushed nor damped: damping it held back the very joints that
+        // must turn to bring the lost direction back into range when the goal leaves a
+        // shoulder-singular pose
+        return;
+    }
     let mut e_s = 0.0;
     for (i, &r) in map.rows().iter().enumerate() {
         e_s += svd.u[(i, last)] * pose_err[r] * map.weight(i, length);
@@ -397,14 +404,7 @@ fn escape_push(
         .sum();
     // the tip moves by σ̃ s + ½ c s² along ũ_s: leave along sign(e_s) when the demand lies
     // on the side the fold opens to
-    if c.abs() <= p.escape_rate {
-        // no fold: a self-motion direction (collinear joint axes), or one cut by the limits
-        // alone. It is neither pushed nor damped: damping it held back the very joints that
-        // must turn to bring the lost direction back into range when the goal leaves a
-        // shoulder-singular pose
-        return;
-    }
-    let target = if c.abs() > p.escape_rate && c * e_s > 0.0 {
+    let target = if c * e_s > 0.0 {
         e_s.signum() * (2.0 * e_s.abs() / c.abs()).sqrt().min(p.escape_step)
     } else {
         0.0
